@@ -10,7 +10,7 @@ import numbers
 import numpy as np
 from scipy.special import hankel2
 
-from .validation import require_choice, require_positive, require_range
+from .checks import require_choice, require_positive, require_range
 
 LOADS = ("L", "M")
 MOTIONS = ("h", "h1", "theta", "theta1")

@@ -11,12 +11,10 @@ import tomllib
 import numpy as np
 
 from .aerodynamics import Flow
-from .flutter import FlutterSystem
-from .galerkin import Discretization, GalerkinModel
+from .convergence import DEFAULT_TOLERANCE, START_TERMS, certified_analysis
+from .galerkin import Discretization, element_breaks
 from .materials import GRAPHITE_EPOXY, Material, Ply
 from .section import BeamSection, LaminateSection
-from .static import divergence_pressure, divergence_speed
-from .vibration import modes
 from .wing import Store, Wing
 
 BUILTIN_MATERIALS = {"graphite-epoxy": GRAPHITE_EPOXY}
@@ -39,7 +37,7 @@ _MATERIAL = {"E1": True, "E2": True, "G12": True, "G13": True, "G23": False, "nu
 _STORE = {"position": True, "mass": True, "cg_offset": False, "radius_of_gyration": False}
 _FLOW = {"density": False, "lift_curve_slope": False, "theodorsen": False,
          "aerodynamic_center": False, "swept_apparent_mass": False}
-_SOLUTION = {"terms": False, "basis": False, "max_speed": False}
+_SOLUTION = {"terms": False, "basis": False, "elements": False, "tolerance": False, "max_speed": False}
 
 
 def _table(data, where, schema):
@@ -134,6 +132,8 @@ class Case:
     flow: Flow
     discretization: Discretization
     max_speed: float = 1000.0
+    tolerance: float = DEFAULT_TOLERANCE
+    fixed_terms: bool = False  # solution.terms given: that discretization, with its error estimate
 
 
 def parse_case(data):
@@ -162,14 +162,19 @@ def parse_case(data):
                     stores=tuple(store_list), warping=warping)
         flow = _flow(data.get("flow", {}))
         solution = _table(data.get("solution", {}), "solution", _SOLUTION)
-        disc = Discretization(**{k: v for k, v in solution.items() if k != "max_speed"})
+        fixed = "terms" in solution
+        disc = Discretization(**{"terms": START_TERMS, **{k: v for k, v in solution.items()
+                                                          if k in ("terms", "basis", "elements")}})
         max_speed = _number(solution.get("max_speed", 1000.0), "solution.max_speed")
         if not 0 < max_speed <= 1e5:
             raise CaseError(f"solution.max_speed: must be in (0, 1e5] m/s (got {max_speed:g})")
+        tolerance = _number(solution.get("tolerance", DEFAULT_TOLERANCE), "solution.tolerance")
+        if not 1e-12 <= tolerance <= 0.1:
+            raise CaseError(f"solution.tolerance: must be in [1e-12, 0.1] (got {tolerance:g})")
         title = data.get("title", "untitled")
         if not isinstance(title, str):
             raise CaseError("title: must be a string")
-        return Case(title, wing, flow, disc, max_speed)
+        return Case(title, wing, flow, disc, max_speed, tolerance, fixed)
     except CaseError:
         raise
     except ValueError as err:
@@ -194,25 +199,41 @@ def _clean(x):
     return None if x is None else float(x)
 
 
+def _error(e):
+    e = np.asarray(e, float)
+    return [float(x) for x in e] if e.ndim else float(e)
+
+
 def analyze(case, frequencies=8):
-    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V)."""
+    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V).
+
+    Certified: unless the case fixes ``solution.terms``, the discretization is refined
+    until two successive ones agree within ``solution.tolerance`` on every reported
+    number; ``discretization_error`` holds the estimated relative error of each.
+    """
     wing, flow = case.wing, case.flow
-    model = GalerkinModel(wing, case.discretization)
-    omega, _ = modes(model)
-    qD = divergence_pressure(model, flow) if flow.density > 0 else None
-    result = FlutterSystem(wing, flow, case.discretization).flutter(case.max_speed)
-    numbers = list(omega[:frequencies]) + [x for x in (qD, result.speed, result.angular_frequency) if x is not None]
+    r = certified_analysis(wing, flow, case.max_speed, count=frequencies, discretization=case.discretization,
+                           tolerance=case.tolerance, fixed=case.fixed_terms)
+    v = r.values
+    numbers = [x for x in (*v["natural_frequencies_hz"], v["divergence_dynamic_pressure_pa"], v["flutter_speed_m_s"],
+                           v["flutter_frequency_hz"]) if x is not None]
     if not np.all(np.isfinite(numbers)):
         raise FloatingPointError("a result is not finite")
+    d = r.discretization
     return {
         "title": case.title,
-        "natural_frequencies_hz": [float(f) for f in omega[:frequencies] / (2 * np.pi)],
-        "divergence_speed_m_s": _clean(divergence_speed(qD, flow.density, wing.sweep_rad)),
-        "divergence_dynamic_pressure_pa": _clean(qD),
-        "flutter_speed_m_s": _clean(result.speed),
-        "flutter_frequency_hz": _clean(result.frequency),
-        "flutter_reduced_frequency": _clean(result.reduced_frequency),
-        "flutter_mode": result.mode,
-        "flutter_speed_pk_m_s": _clean(result.pk_speed),
+        "natural_frequencies_hz": [float(f) for f in v["natural_frequencies_hz"]],
+        "divergence_speed_m_s": _clean(v["divergence_speed_m_s"]),
+        "divergence_dynamic_pressure_pa": _clean(v["divergence_dynamic_pressure_pa"]),
+        "divergence_search_limit_m_s": case.max_speed,
+        "flutter_speed_m_s": _clean(v["flutter_speed_m_s"]),
+        "flutter_frequency_hz": _clean(v["flutter_frequency_hz"]),
+        "flutter_reduced_frequency": _clean(v["flutter_reduced_frequency"]),
+        "flutter_mode": None if v["flutter_mode"] is None else int(v["flutter_mode"]),
+        "flutter_speed_pk_m_s": _clean(v["flutter_speed_pk_m_s"]),
         "flutter_search_limit_m_s": case.max_speed,
+        "discretization_error": {k: _error(e) for k, e in r.error.items()},
+        "discretization": {"elements": d.elements, "basis": d.basis, "terms": d.terms,
+                           "element_breaks": [float(x) for x in (element_breaks(wing) if d.elements == "stores" else (0.0, 1.0))],
+                           "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged},
     }

@@ -18,15 +18,21 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _summary(res):
-    lines = [res["title"], "natural frequencies [Hz]: " + ", ".join(f"{f:.4g}" for f in res["natural_frequencies_hz"])]
+    err = res["discretization_error"]
+    d = res["discretization"]
+    lines = [res["title"], "natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in res["natural_frequencies_hz"])]
     v = res["divergence_speed_m_s"]
-    lines.append("divergence: " + (f"{v:.4g} m/s (q_n = {res['divergence_dynamic_pressure_pa']:.4g} Pa)"
-                                   if v is not None else "none"))
+    lines.append("divergence: " + (f"{v:.6g} m/s (q_n = {res['divergence_dynamic_pressure_pa']:.6g} Pa)"
+                                   if v is not None else f"none below {res['divergence_search_limit_m_s']:g} m/s"))
     if res["flutter_speed_m_s"] is None:
         lines.append(f"flutter: none below {res['flutter_search_limit_m_s']:g} m/s")
     else:
-        lines.append(f"flutter: {res['flutter_speed_m_s']:.5g} m/s, {res['flutter_frequency_hz']:.5g} Hz, "
-                     f"k = {res['flutter_reduced_frequency']:.4g}, branch {res['flutter_mode']}")
+        lines.append(f"flutter: {res['flutter_speed_m_s']:.6g} m/s, {res['flutter_frequency_hz']:.6g} Hz, "
+                     f"k = {res['flutter_reduced_frequency']:.5g}, branch {res['flutter_mode']}")
+    worst = max(max(e) if isinstance(e, list) else e for e in err.values())
+    lines.append(f"discretization: {d['terms']} terms per field on {len(d['element_breaks']) - 1} element(s), "
+                 f"{d['unknowns']} unknowns; largest estimated relative error {worst:.1e}"
+                 + ("" if d["converged"] else f" (tolerance {d['tolerance']:.0e} NOT reached)"))
     return "\n".join(lines)
 
 

@@ -28,9 +28,10 @@ def dask_map(func, items):
     return client.gather(client.map(func, list(items), pure=False))
 
 
-def _flutter_cell(phi, sweep, case, configuration, shear, max_speed):
+def _flutter_cell(phi, sweep, case, configuration, shear):
     from .studies import _flutter
-    return np.array(_flutter((case, float(phi), float(sweep), configuration, shear, max_speed)), dtype=float)
+    r = _flutter((case, float(phi), float(sweep), configuration, shear))
+    return np.array([r[k] for k in ("speed", "angular_frequency", "reduced_frequency", "mode", "pk_speed")], dtype=float)
 
 
 def flutter_sweep(case, ply_angles, sweeps, configuration="clean", shear=True, chunk=16):
@@ -41,15 +42,12 @@ def flutter_sweep(case, ply_angles, sweeps, configuration="clean", shear=True, c
     lambda = LAMBDA_MAX. Call ``.compute()`` to evaluate on the active scheduler.
     """
     import dask.array as da
-    from .studies import LAMBDA_MAX
     phi = xr.DataArray(np.asarray(ply_angles, float), dims="ply_angle")
     sw = xr.DataArray(np.asarray(sweeps, float), dims="sweep")
     phi, sw = xr.broadcast(phi, sw)
     phi = phi.copy(data=da.from_array(phi.values, chunks=(chunk, -1)))
     sw = sw.copy(data=da.from_array(sw.values, chunks=(chunk, -1)))
-    vmax = LAMBDA_MAX * case.semichord * case.omega_h
-    out = xr.apply_ufunc(_flutter_cell, phi, sw, kwargs=dict(case=case, configuration=configuration, shear=shear,
-                                                             max_speed=vmax),
+    out = xr.apply_ufunc(_flutter_cell, phi, sw, kwargs=dict(case=case, configuration=configuration, shear=shear),
                          output_core_dims=[["result"]], vectorize=True, dask="parallelized",
                          output_dtypes=[float], dask_gufunc_kwargs={"output_sizes": {"result": 5}})
     ds = xr.Dataset({

@@ -295,13 +295,16 @@ class FlutterSystem:
         p, _ = self.pk_track(V, [omega], ref)
         return float(V), float(p[0].imag)
 
-    def vg_dataset(self, speeds, omega_h=None):
-        """V-g and V-f of every tracked branch (p-k), dims ``speed`` and ``mode``."""
+    def vg_dataset(self, speeds, omega_h=None, roots=None):
+        """V-g and V-f of the tracked branches (p-k), dims ``speed`` and ``mode``.
+
+        ``roots``: p (speed, branch) already computed (e.g. certified); else p-k here.
+        """
         speeds = np.asarray(speeds, float)
-        p = self.pk_sweep(speeds)
+        p = self.pk_sweep(speeds) if roots is None else np.asarray(roots)
         omega_h = self.omega_vacuum[0] if omega_h is None else omega_h
         b = self.b
-        mode = np.arange(1, self.n_modes + 1)
+        mode = np.arange(1, p.shape[1] + 1)
         ds = xr.Dataset(
             {"frequency": (("speed", "mode"), p.imag / (2 * np.pi), {"units": "Hz", "long_name": "branch frequency"}),
              "angular_frequency": (("speed", "mode"), p.imag, {"units": "rad s-1", "long_name": "branch circular frequency"}),
@@ -311,7 +314,7 @@ class FlutterSystem:
              "speed_parameter": ("speed", speeds / (b * omega_h), {"units": "1", "long_name": "lambda = V/(b omega_h)"}),
              "frequency_parameter": (("speed", "mode"), p.imag / omega_h, {"units": "1", "long_name": "Omega = omega/omega_h"}),
              "delta": (("speed", "mode"), p.real / omega_h, {"units": "1", "long_name": "delta = Re(p)/omega_h, positive unstable"}),
-             "vacuum_frequency": ("mode", self.omega_vacuum[: self.n_modes] / (2 * np.pi),
+             "vacuum_frequency": ("mode", self.omega_vacuum[: mode.size] / (2 * np.pi),
                                   {"units": "Hz", "long_name": "in-vacuo frequency of the branch"})},
             coords={"speed": ("speed", speeds, {"units": "m s-1", "long_name": "free-stream speed V"}),
                     "mode": ("mode", mode, {"units": "1", "long_name": "branch, numbered by in-vacuo frequency"})})

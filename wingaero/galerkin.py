@@ -1,21 +1,39 @@
-"""Extended Galerkin discretisation (Eq. 11): basis, quadrature and matrices.
+"""Extended Galerkin discretisation (Eq. 11): trial functions, quadrature and matrices.
 
-Each independent field (h, theta, and with transverse shear f2, g2) is expanded
-in ``terms`` polynomials that vanish at the root to the order the geometric
-boundary conditions (Eq. 7) demand; the natural (tip) conditions, with or without
-a tip store, follow from the variational statement and need no basis constraint.
+Each independent field (h, theta, and with transverse shear f2, g2) is expanded in
+piecewise polynomials on spanwise elements. Two layouts (``solution.elements``):
+
+* ``"stores"`` (default): the span is split at every store station; on each element
+  the field is a Legendre series of one degree, and neighbouring elements are joined
+  with exactly the continuity the strain energy requires (book, "Elements"). A
+  concentrated store makes the shear force, torque (and, with transverse shear, the
+  rotations' resultants) jump at its station; those jumps are natural conditions of
+  the variational statement, so the discrete solution kinks where the exact one does
+  and converges exponentially in the degree.
+* ``"single"``: the paper's method, one polynomial per field over the whole span
+  (``basis``: the paper's eta^j, or Legendre functions spanning the same space). A
+  store away from the tip is then a kink that no polynomial represents, and the error
+  falls only algebraically.
+
+Both vanish at the root to the order the geometric boundary conditions (Eq. 7)
+demand; the natural (tip) conditions follow from the variational statement.
 """
 from dataclasses import dataclass
 import warnings
 
 import numpy as np
 from numpy.polynomial import Legendre, Polynomial
+from numpy.polynomial import legendre as leg
 import scipy.linalg
 
 from .section import IDX, STATE
-from .validation import require_choice, require_int
+from .checks import require_choice, require_int
 
 BASES = ("legendre", "monomial")
+ELEMENTS = ("stores", "single")
+#: derivatives of each field that enter the state vector u (section.STATE)
+DERIVATIVES = {"h": ("h", "h1", "h2"), "theta": ("theta", "theta1", "theta2"),
+               "f2": ("f2", "f21"), "g2": ("g2", "g21")}
 
 
 def root_orders(wing):
@@ -26,28 +44,131 @@ def root_orders(wing):
     return {"h": 2, "theta": 2 if restrained else 1}
 
 
-def basis_functions(root_order, terms, kind="legendre"):
-    """Polynomials on eta in [0, 1] spanning {eta^r, ..., eta^(r + terms - 1)}.
+def continuity_orders(wing):
+    """Number of derivatives of each field continuous where two elements meet.
 
-    ``monomial`` is the paper's eta^j; ``legendre`` is eta^r P_j(2 eta - 1), the
-    same space, far better conditioned at high order.
+    One less than the highest derivative in the strain energy (the field must be in
+    H^m for an energy in its m-th derivative): with transverse shear every strain is a
+    first derivative, so h, theta, f2, g2 are continuous; in the Kirchhoff limit h''
+    enters, so h and h' are continuous, and theta' too when a warping stiffness
+    multiplies theta'' (always for a plate, through c^3 D22 / 12; for a beam when
+    EGamma > 0). The derivative above that is free to jump, which is where a store's
+    inertia force and moment act.
     """
-    if kind == "monomial":
-        return [Polynomial.basis(root_order + j, domain=[0, 1], window=[0, 1]) for j in range(terms)]
-    eta = Legendre.identity(domain=[0, 1])
-    return [Legendre.basis(j, domain=[0, 1]) * eta**root_order for j in range(terms)]
+    if wing.section.transverse_shear:
+        return dict.fromkeys(root_orders(wing), 1)
+    E, C = wing.section.strains(wing.chord)
+    energy = np.abs(E.T @ C @ E)
+    warping = energy[IDX["theta2"], IDX["theta2"]] + energy[IDX["g21"], IDX["g21"]] > 0
+    return {"h": 2, "theta": 2 if warping else 1}
 
 
-def basis_condition(root_order, terms, kind="legendre"):
-    """Condition number of the basis' Gram matrix int_0^1 phi_i phi_j d eta (exact quadrature).
+def element_breaks(wing):
+    """Element end points on eta: 0, every store station inside the span, 1.
 
-    A property of the basis alone, independent of the wing's physics: about 1e12 for
-    8 monomials, 1e5 for 8 Legendre functions.
+    Stations closer than 1e-9 to each other or to an end count as one.
     """
-    x, w = np.polynomial.legendre.leggauss(root_order + terms + 2)
-    eta, w = (x + 1) / 2, w / 2
-    P = np.array([p(eta) for p in basis_functions(root_order, terms, kind)])
-    return float(np.linalg.cond((P * w) @ P.T))
+    breaks = [0.0]
+    for x in sorted(s.position for s in wing.stores):
+        if breaks[-1] + 1e-9 < x < 1.0 - 1e-9:
+            breaks.append(x)
+    return np.array(breaks + [1.0])
+
+
+def _legendre_derivatives(xi, degree, order, scale):
+    """d^order/d eta^order of P_0..P_degree at local points xi, with d xi/d eta = ``scale``."""
+    if order > degree:
+        return np.zeros((np.size(xi), degree + 1))
+    D = leg.legder(np.eye(degree + 1), m=order, scl=scale) if order else np.eye(degree + 1)
+    return leg.legvander(np.asarray(xi, float), degree - order) @ D
+
+
+class FieldBasis:
+    """One field's trial functions: a Legendre series of one degree on each element, combined by Z.
+
+    The function with coefficient vector a is, on element e, sum_j (Z a)_(e, j) P_j(xi),
+    xi mapping the element onto [-1, 1]. ``Z`` holds the root and continuity conditions
+    (its columns span their null space) or, for the paper's single polynomial, the
+    Legendre coefficients of the paper's eta^j functions.
+    """
+
+    def __init__(self, breaks, degree, Z):
+        self.breaks, self.degree, self.Z = np.asarray(breaks, float), degree, Z
+        self.size = Z.shape[1]
+
+    @property
+    def elements(self):
+        return self.breaks.size - 1
+
+    def local(self, eta, order=0):
+        """Element-wise Legendre derivatives at ``eta``: (len(eta), elements * (degree + 1))."""
+        eta = np.atleast_1d(np.asarray(eta, float))
+        e = np.clip(np.searchsorted(self.breaks, eta, side="right") - 1, 0, self.elements - 1)
+        p1 = self.degree + 1
+        out = np.zeros((eta.size, self.elements * p1))
+        for k in np.unique(e):
+            a, b = self.breaks[k], self.breaks[k + 1]
+            rows = e == k
+            out[np.ix_(rows, np.arange(k * p1, (k + 1) * p1))] = _legendre_derivatives(
+                2 * (eta[rows] - a) / (b - a) - 1, self.degree, order, 2 / (b - a))
+        return out
+
+    def values(self, eta, order=0):
+        """d^order/d eta^order of every trial function at ``eta``: (len(eta), size)."""
+        return self.local(eta, order) @ self.Z
+
+    def gram_condition(self):
+        """Condition number of the Gram matrix int_0^1 phi_i phi_j d eta (exact)."""
+        h = np.repeat(np.diff(self.breaks), self.degree + 1)
+        G = self.Z.T @ (self.Z * (h / (2 * np.tile(np.arange(self.degree + 1), self.elements) + 1))[:, None])
+        return float(np.linalg.cond(G))
+
+
+def _single_polynomial(root_order, terms, kind):
+    """The paper's one polynomial per field on [0, 1]: eta^(r+j) or eta^r P_j(2 eta - 1), j < terms."""
+    degree = root_order + terms - 1
+    Z = np.zeros((degree + 1, terms))
+    for j in range(terms):
+        if kind == "monomial":
+            f = Polynomial.basis(root_order + j, domain=[0, 1], window=[0, 1]).convert(kind=Legendre, domain=[0, 1])
+        else:
+            f = Legendre.basis(j, domain=[0, 1]) * Legendre.identity(domain=[0, 1]) ** root_order
+        Z[: f.coef.size, j] = f.coef
+    return FieldBasis([0.0, 1.0], degree, Z)
+
+
+def _elementwise(breaks, root_order, continuity, terms):
+    """Legendre series of degree root_order + terms - 1 on each element, joined C^(continuity - 1).
+
+    The root conditions (root_order derivatives vanish at eta = 0) and the interface
+    conditions (continuity derivatives agree on both sides) are rows of a constraint
+    matrix; the trial functions are an orthonormal basis of its null space. With one
+    element this is the space of the single Legendre polynomial.
+    """
+    degree = root_order + terms - 1
+    p1, n_el = degree + 1, breaks.size - 1
+    h = np.diff(breaks)
+
+    def row(element, end, order):  # d^order/d eta^order at one end (-1 or 1) of one element
+        r = np.zeros(n_el * p1)
+        r[element * p1:(element + 1) * p1] = _legendre_derivatives([end], degree, order, 2 / h[element])[0]
+        return r
+
+    rows = [row(0, -1.0, j) for j in range(root_order)]
+    rows += [row(e, 1.0, j) - row(e + 1, -1.0, j) for e in range(n_el - 1) for j in range(continuity)]
+    C = np.array(rows).reshape(-1, n_el * p1)
+    C /= np.linalg.norm(C, axis=1, keepdims=True)
+    return FieldBasis(breaks, degree, scipy.linalg.null_space(C) if C.size else np.eye(n_el * p1))
+
+
+def field_bases(wing, discretization):
+    """The trial functions of every independent field of ``wing``."""
+    n, kind = discretization.terms, discretization.basis
+    if discretization.elements == "single":
+        return {f: _single_polynomial(r, n, kind) for f, r in root_orders(wing).items()}
+    breaks = element_breaks(wing)
+    cont = continuity_orders(wing)
+    return {f: _elementwise(breaks, r, cont[f], n) for f, r in root_orders(wing).items()}
 
 
 #: above this Gram condition results lose digits (warning); above REFUSE, they are noise.
@@ -56,14 +177,31 @@ WARN_CONDITION, REFUSE_CONDITION = 1e11, 1e14
 
 @dataclass(frozen=True)
 class Discretization:
-    """Galerkin terms per field and the basis kind ("legendre" | "monomial")."""
+    """Polynomial terms per field (per element) and the layout of the trial functions.
+
+    Parameters
+    ----------
+    terms : int  polynomial terms per field on each element (1-40)
+    basis : "legendre" | "monomial"  the single polynomial's basis; "monomial" is the
+        paper's eta^j and needs ``elements = "single"``
+    elements : "stores" | "single"  split the span at every store station (default), or
+        the paper's single polynomial over the whole span
+    """
 
     terms: int = 8
     basis: str = "legendre"
+    elements: str = "stores"
 
     def __post_init__(self):
         require_int("solution.terms", self.terms, 1, 40)
         require_choice("solution.basis", self.basis, BASES)
+        require_choice("solution.elements", self.elements, ELEMENTS)
+        if self.basis == "monomial" and self.elements != "single":
+            raise ValueError("solution.basis: 'monomial' is the paper's single-polynomial basis; "
+                             "it needs solution.elements = 'single'")
+
+    def with_terms(self, terms):
+        return Discretization(terms, self.basis, self.elements)
 
 
 class GalerkinModel:
@@ -72,21 +210,27 @@ class GalerkinModel:
     Attributes
     ----------
     K, M : ndarray  stiffness [N m] and mass [kg] matrices on the coefficient vector
-    fields : tuple  independent fields, each a block of ``terms`` coefficients
+    fields : tuple  independent fields, each a block of coefficients (``block(field)``)
+    bases : dict  the :class:`FieldBasis` of each field
+    breaks : ndarray  element end points on eta
     """
 
     def __init__(self, wing, discretization=Discretization()):
         self.wing = wing
         self.discretization = discretization
-        n = discretization.terms
-        self.orders = root_orders(wing)
-        self.fields = tuple(self.orders)
-        self.basis_condition = max(basis_condition(r, n, discretization.basis) for r in self.orders.values())
+        self.bases = field_bases(wing, discretization)
+        self.fields = tuple(self.bases)
+        self.breaks = self.bases["h"].breaks
+        self.basis_condition = max(b.gram_condition() for b in self.bases.values())
         self._check_conditioning()
-        self.ndof = n * len(self.fields)
-        self._basis = {f: basis_functions(r, n, discretization.basis) for f, r in self.orders.items()}
-        x, w = np.polynomial.legendre.leggauss(n + 4)
-        self.eta, self.weights = (x + 1) / 2, w / 2
+        sizes = [self.bases[f].size for f in self.fields]
+        self._offsets = np.concatenate([[0], np.cumsum(sizes)])
+        self.ndof = int(self._offsets[-1])
+        # Gauss points on each element, exact for the products of two trial functions
+        x, w = leg.leggauss(max(b.degree for b in self.bases.values()) + 3)
+        h = np.diff(self.breaks)
+        self.eta = (self.breaks[:-1, None] + h[:, None] * (x + 1) / 2).ravel()
+        self.weights = (h[:, None] * w / 2).ravel()
         self.N = self.state_matrix(self.eta)
         c = wing.chord
         E, C = wing.section.strains(c)
@@ -100,22 +244,21 @@ class GalerkinModel:
 
     def block(self, field):
         i = self.fields.index(field)
-        n = self.discretization.terms
-        return slice(i * n, (i + 1) * n)
+        return slice(int(self._offsets[i]), int(self._offsets[i + 1]))
 
     def state_matrix(self, eta):
-        """N with u(eta) = N(eta) q: shape (len(eta), len(STATE), ndof); d/dx2 = (1/l) d/deta."""
-        eta = np.asarray(eta, dtype=float)
+        """N with u(eta) = N(eta) q: shape (len(eta), len(STATE), ndof); d/dx2 = (1/l) d/deta.
+
+        At an element break the element on the outboard side is used; every quantity a
+        store or a load needs there (h, theta, f2) is continuous.
+        """
+        eta = np.atleast_1d(np.asarray(eta, dtype=float))
         l = self.wing.semispan
         N = np.zeros((eta.size, len(STATE), self.ndof))
-        names = {"h": ("h", "h1", "h2"), "theta": ("theta", "theta1", "theta2"),
-                 "f2": ("f2", "f21", None), "g2": ("g2", "g21", None)}
-        for field, funcs in self._basis.items():
+        for field, basis in self.bases.items():
             cols = self.block(field)
-            for order, row in enumerate(names[field]):
-                if row is not None:
-                    N[:, IDX[row], cols] = np.array([p.deriv(order)(eta) if order else p(eta)
-                                                     for p in funcs]).T / l**order
+            for order, row in enumerate(DERIVATIVES[field]):
+                N[:, IDX[row], cols] = basis.values(eta, order) / l**order
         if not self.wing.section.transverse_shear:
             # Kirchhoff constraint, exact: f2 = -h', g2 = theta' (gamma13 = gamma23 = 0)
             N[:, IDX["f2"]] = -N[:, IDX["h1"]]

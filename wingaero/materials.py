@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import require_positive, require_range
+from .checks import require_positive, require_range
 
 psi = 6894.757293168361  # Pa per lbf/in^2
 slug_per_in4 = 4.4482216152605 / 0.0254**4  # kg/m^3 per lbf s^2/in^4

@@ -6,22 +6,25 @@ file, ``data/cases/paper-wing.toml``, read by :func:`load_paper_case`; the book'
 chapter "Assumptions and sensitivity" justifies them and shows how the results move.
 """
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 import tomllib
 
+import numpy as np
 
 from .aerodynamics import Flow
-from .galerkin import Discretization, GalerkinModel
+from .convergence import DEFAULT_TOLERANCE, certified_analysis
 from .materials import GRAPHITE_EPOXY, Ply
 from .section import LaminateSection
-from .validation import require_choice, require_positive
-from .vibration import modes
+from .checks import require_choice, require_positive
 from .wing import Store, Wing
 
 CASE_FILE = Path(__file__).resolve().parents[1] / "data" / "cases" / "paper-wing.toml"
 
 #: Store combinations of Figs. 4-5, 8-12 (Table 1: mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
 CONFIGURATIONS = ("clean", "wing store", "tip store", "wing and tip stores")
+#: flutter and divergence search limit of the paper-wing sweeps, as a speed parameter lambda = V / (b omega_h)
+LAMBDA_MAX = 150.0
 
 
 @dataclass(frozen=True)
@@ -40,7 +43,8 @@ class PaperCase:
     wing_store_mass, tip_store_mass : float  mu_W, mu_T [-]
     wing_store_offset, tip_store_offset : float  epsilon_W, epsilon_T [-]
     wing_store_position : float  eta_W [-]
-    terms : int  Galerkin terms per field
+    tolerance : float  relative agreement of two successive discretizations asked of
+        every result (book, "Numerical checks")
     """
 
     semispan: float = 3.0
@@ -54,7 +58,7 @@ class PaperCase:
     wing_store_offset: float = -0.4
     tip_store_offset: float = -0.4
     wing_store_position: float = 0.5
-    terms: int = 6
+    tolerance: float = DEFAULT_TOLERANCE
 
     def __post_init__(self):
         for name in ("semispan", "chord", "thickness", "air_density"):
@@ -84,18 +88,26 @@ class PaperCase:
     def flow(self):
         return Flow(density=self.air_density)
 
-    @property
-    def discretization(self):
-        return Discretization(self.terms)
-
-    @property
+    @cached_property
     def omega_h(self):
         """omega_h: plunge (first bending) frequency of the clean wing at phi = 0, shear-deformable [rad/s].
 
         At phi = 0 the single ply has no bending-twist coupling and its centre of
-        gravity lies on the elastic axis, so this mode is pure plunge.
+        gravity lies on the elastic axis, so this mode is pure plunge. Certified to
+        ``tolerance``; computed once.
         """
-        return float(modes(GalerkinModel(self.wing(0.0), self.discretization))[0][0])
+        r = certified_analysis(self.wing(0.0), self.flow, 1.0, ("frequencies",), 1, tolerance=self.tolerance)
+        return float(2 * np.pi * r.values["natural_frequencies_hz"][0])
+
+    @property
+    def max_speed(self):
+        """Search limit of flutter and divergence: lambda = V / (b omega_h) = LAMBDA_MAX [m/s]."""
+        return LAMBDA_MAX * self.semichord * self.omega_h
+
+    def analysis(self, wing, quantities, count=3, pk_check=False):
+        """Certified results of one of the paper's wings (:func:`wingaero.convergence.certified_analysis`)."""
+        return certified_analysis(wing, self.flow, self.max_speed, quantities, count, tolerance=self.tolerance,
+                                  pk_check=pk_check, warn=False)
 
     @property
     def semichord(self):

@@ -8,6 +8,7 @@ Grid points run in parallel on ``jobs`` local processes.
 from concurrent.futures import ProcessPoolExecutor
 import atexit
 from dataclasses import asdict
+import json
 import multiprocessing
 import os
 
@@ -18,8 +19,9 @@ from .aerodynamics import Flow
 from .datasets import finalize
 from .exact import ExactWing
 from .flutter import FlutterSystem
+from .convergence import DEFAULT_TOLERANCE, analysis, certified_analysis, certified_pk_sweep
 from .galerkin import Discretization, GalerkinModel
-from .paper import CONFIGURATIONS, load_paper_case
+from .paper import CONFIGURATIONS, LAMBDA_MAX, load_paper_case
 from .section import BeamSection
 from .static import divergence_pressure
 from .vibration import modes
@@ -29,8 +31,6 @@ THEORIES = ("transverse shear (R = 81)", "Kirchhoff (R -> 0)")
 GOLAND = dict(bending_stiffness=9.77e6, torsional_stiffness=0.987e6, mass_per_length=35.71,
               elastic_axis=0.33, center_of_gravity=0.43, pitch_inertia=8.64)
 GOLAND_GEOMETRY = dict(semispan=6.096, chord=1.8288)
-#: flutter search limit of the paper-wing sweeps, as a speed parameter lambda = V / (b omega_h)
-LAMBDA_MAX = 150.0
 
 
 def jobs_default():
@@ -92,80 +92,122 @@ def _var(dims, values, units, long_name, **extra):
 
 
 # --- grid-point workers (top level, so that a process pool can run them) ---------------------
+# Each returns a dict of certified results and their estimated relative errors.
+
+def _error(r, *names):
+    return max(float(np.max(r.error[n], initial=0.0)) for n in names)
+
 
 def _divergence(args):
     case, phi, sweep, shear = args
-    model = GalerkinModel(case.wing(phi, sweep, shear=shear), case.discretization)
-    q = divergence_pressure(model, case.flow)
-    return np.nan if q is None else q
+    r = case.analysis(case.wing(phi, sweep, shear=shear), ("divergence",))
+    q = r.values["divergence_dynamic_pressure_pa"]
+    return {"pressure": np.nan if q is None else q, "error": _error(r, "divergence_dynamic_pressure_pa"),
+            "terms": r.discretization.terms, "converged": r.converged}
 
 
 def _frequencies(args):
     case, phi, sweep, configuration, warping, count = args
-    wing = case.wing(phi, sweep, configuration, warping=warping)
-    return modes(GalerkinModel(wing, case.discretization))[0][:count]
+    r = case.analysis(case.wing(phi, sweep, configuration, warping=warping), ("frequencies",), count)
+    return {"omega": 2 * np.pi * r.values["natural_frequencies_hz"][:count],
+            "error": _error(r, "natural_frequencies_hz"), "terms": r.discretization.terms, "converged": r.converged}
+
+
+FLUTTER_KEYS = ("flutter_speed_m_s", "flutter_frequency_hz", "flutter_reduced_frequency", "flutter_mode")
 
 
 def _flutter(args):
-    case, phi, sweep, configuration, shear, max_speed = args
-    wing = case.wing(phi, sweep, configuration, shear=shear)
-    r = FlutterSystem(wing, case.flow, case.discretization).flutter(max_speed)
-    if r.speed is None:
-        return np.nan, np.nan, np.nan, 0, np.nan
-    return r.speed, r.angular_frequency, r.reduced_frequency, r.mode, r.pk_speed
+    case, phi, sweep, configuration, shear = args
+    r = case.analysis(case.wing(phi, sweep, configuration, shear=shear), ("flutter",), pk_check=True)
+    v = r.values
+    none = v["flutter_speed_m_s"] is None
+    return {"speed": np.nan if none else v["flutter_speed_m_s"],
+            "angular_frequency": np.nan if none else 2 * np.pi * v["flutter_frequency_hz"],
+            "reduced_frequency": np.nan if none else v["flutter_reduced_frequency"],
+            "mode": 0 if none else int(v["flutter_mode"]),
+            "pk_speed": np.nan if v["flutter_speed_pk_m_s"] is None else v["flutter_speed_pk_m_s"],
+            "error": _error(r, *FLUTTER_KEYS), "terms": r.discretization.terms, "converged": r.converged}
+
+
+def _collect(results, key, shape, dtype=float):
+    return np.array([r[key] for r in results], dtype=dtype).reshape(shape)
+
+
+def _certification(results, tolerance):
+    """Global attributes saying how well a dataset's numbers are converged."""
+    return {"discretization_tolerance": tolerance,
+            "discretization_error_max": max(r["error"] for r in results),
+            "discretization_converged": int(all(r["converged"] for r in results)),
+            "discretization_terms_max": max(r["terms"] for r in results)}
 
 
 def _flutter_variables(results, dims, shape, case):
-    res = np.array(results, dtype=float).reshape(shape + (5,))
     b, wh = case.semichord, case.omega_h
-    has = res[..., 3] > 0
+    err = max(r["error"] for r in results)
+    speed, omega = _collect(results, "speed", shape), _collect(results, "angular_frequency", shape)
+    mode = _collect(results, "mode", shape, np.int16)
     nan_note = "NaN where has_flutter = 0: no flutter below the search limit"
+    cert = {"comment": nan_note, "discretization_error": err}
     return {
-        "flutter_speed": _var(dims, res[..., 0], "m s-1", "flutter speed V_F (k-method)", comment=nan_note),
-        "flutter_speed_pk": _var(dims, res[..., 4], "m s-1", "flutter speed V_F (p-k check)", comment=nan_note),
-        "flutter_angular_frequency": _var(dims, res[..., 1], "rad s-1", "flutter circular frequency omega_F",
-                                          comment=nan_note),
-        "flutter_reduced_frequency": _var(dims, res[..., 2], "1", "k_F = omega_F b / (V_F cos Lambda)",
-                                          comment=nan_note),
-        "flutter_speed_parameter": _var(dims, res[..., 0] / (b * wh), "1", "lambda_F = V_F / (b omega_h)",
-                                        comment=nan_note),
-        "flutter_frequency_parameter": _var(dims, res[..., 1] / wh, "1", "Omega_F = omega_F / omega_h",
-                                            comment=nan_note),
-        "flutter_mode": _var(dims, res[..., 3].astype(np.int16), "1",
-                             "critical branch, numbered by in-vacuo frequency (0: none)"),
-        "has_flutter": _var(dims, has.astype(np.int8), "1", "1 where a branch goes unstable below the limit"),
+        "flutter_speed": _var(dims, speed, "m s-1", "flutter speed V_F (k-method)", **cert),
+        "flutter_speed_pk": _var(dims, _collect(results, "pk_speed", shape), "m s-1",
+                                 "flutter speed V_F (p-k, a consistency check on the same matrices)", **cert),
+        "flutter_angular_frequency": _var(dims, omega, "rad s-1", "flutter circular frequency omega_F", **cert),
+        "flutter_reduced_frequency": _var(dims, _collect(results, "reduced_frequency", shape), "1",
+                                          "k_F = omega_F b / (V_F cos Lambda)", **cert),
+        "flutter_speed_parameter": _var(dims, speed / (b * wh), "1", "lambda_F = V_F / (b omega_h)", **cert),
+        "flutter_frequency_parameter": _var(dims, omega / wh, "1", "Omega_F = omega_F / omega_h", **cert),
+        "flutter_mode": _var(dims, mode, "1", "critical branch, numbered by in-vacuo frequency (0: none)"),
+        "has_flutter": _var(dims, (mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit"),
     }
 
 
 def _paper_parameters(case, **extra):
-    return {"paper_case": asdict(case), "omega_h_rad_s": case.omega_h, **extra}
+    return {"paper_case": asdict(case), "omega_h_rad_s": case.omega_h, "search_limit_m_s": case.max_speed, **extra}
 
 
 # --- the paper's figures --------------------------------------------------------------------
 
 def fig02_divergence(fast=False, jobs=None, case=None):
-    """Fig. 2: normalised divergence pressure vs ply angle, swept back / straight / swept forward."""
+    """Fig. 2: normalised divergence pressure vs ply angle, swept back / straight / swept forward.
+
+    A root above the search limit (``case.max_speed``) is reported as none, like flutter.
+    """
     case = case or load_paper_case()
     phis = ply_angles(fast)
     sweeps = np.array([-30.0, -15.0, 0.0, 15.0, 30.0])
     grid = [(case, p, s, sh) for p in phis for s in sweeps for sh in (True, False)]
-    q = np.array(parallel_map(_divergence, grid, jobs, "Fig. 2")).reshape(phis.size, sweeps.size, 2)
-    q_ref = _divergence((case, 0.0, 0.0, True))
+    out = parallel_map(_divergence, grid, jobs, "Fig. 2")
+    q = _collect(out, "pressure", (phis.size, sweeps.size, 2))
+    q_ref = _divergence((case, 0.0, 0.0, True))["pressure"]
     dims = ("ply_angle", "sweep", "theory")
     speed = np.sqrt(2 * q / case.air_density) / np.cos(np.radians(sweeps))[None, :, None]
+    cert = {"comment": "NaN where has_divergence = 0", "discretization_error": max(o["error"] for o in out)}
     ds = xr.Dataset(
-        {"divergence_pressure": _var(dims, q, "Pa", "normal dynamic pressure at divergence (q_n)_D",
-                                     comment="NaN where has_divergence = 0"),
+        {"divergence_pressure": _var(dims, q, "Pa", "normal dynamic pressure at divergence (q_n)_D", **cert),
          "normalized_divergence_pressure": _var(dims, q / q_ref, "1", "(q_n)_D / (q_n)_D at Lambda = phi = 0 (shear)",
-                                                comment="NaN where has_divergence = 0"),
-         "divergence_speed": _var(dims, speed, "m s-1", "free-stream divergence speed",
-                                  comment="NaN where has_divergence = 0"),
-         "has_divergence": _var(dims, np.isfinite(q).astype(np.int8), "1", "1 where a real positive root exists")},
+                                                **cert),
+         "divergence_speed": _var(dims, speed, "m s-1", "free-stream divergence speed", **cert),
+         "has_divergence": _var(dims, np.isfinite(q).astype(np.int8), "1",
+                                "1 where a real positive root exists below the search limit")},
         coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                 "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
                 "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
+    ds.attrs.update(_certification(out, case.tolerance))
     return finalize(ds, "Fig. 2: divergence vs ply angle", _paper_parameters(case, reference_pressure_pa=q_ref),
                     "Divergence of the paper wing (strip theory, Eqs. 12-14) for swept and straight wings.")
+
+
+def _frequency_dataset(case, grid, shape, dims, coords, title, jobs):
+    out = parallel_map(_frequencies, grid, jobs, title)
+    w = _collect(out, "omega", shape + (3,))
+    cert = {"discretization_error": max(o["error"] for o in out)}
+    ds = xr.Dataset(
+        {"angular_frequency": _var(dims, w, "rad s-1", "natural circular frequency", **cert),
+         "frequency_parameter": _var(dims, w / case.omega_h, "1", "omega / omega_h", **cert)},
+        coords={**coords, "mode": _coord("mode", [1, 2, 3], "1", "mode number, by frequency")})
+    ds.attrs.update(_certification(out, case.tolerance))
+    return finalize(ds, title, _paper_parameters(case))
 
 
 def fig03_warping(fast=False, jobs=None, case=None):
@@ -174,15 +216,10 @@ def fig03_warping(fast=False, jobs=None, case=None):
     phis = ply_angles(fast)
     warpings = ["free", "restrained"]
     grid = [(case, p, 0.0, "clean", w, 3) for p in phis for w in warpings]
-    w = np.array(parallel_map(_frequencies, grid, jobs, "Fig. 3")).reshape(phis.size, 2, 3)
-    dims = ("ply_angle", "warping", "mode")
-    ds = xr.Dataset(
-        {"angular_frequency": _var(dims, w, "rad s-1", "natural circular frequency"),
-         "frequency_parameter": _var(dims, w / case.omega_h, "1", "omega / omega_h")},
-        coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
-                "warping": _coord("warping", warpings, "1", "root warping condition"),
-                "mode": _coord("mode", [1, 2, 3], "1", "mode number, by frequency")})
-    return finalize(ds, "Fig. 3: warping restraint and frequencies", _paper_parameters(case))
+    coords = {"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+              "warping": _coord("warping", warpings, "1", "root warping condition")}
+    return _frequency_dataset(case, grid, (phis.size, 2), ("ply_angle", "warping", "mode"), coords,
+                              "Fig. 3: warping restraint and frequencies", jobs)
 
 
 def fig04_05_store_frequencies(fast=False, jobs=None, case=None):
@@ -191,23 +228,17 @@ def fig04_05_store_frequencies(fast=False, jobs=None, case=None):
     phis = ply_angles(fast)
     sweeps = np.array([0.0, 45.0])
     grid = [(case, p, s, c, "restrained", 3) for p in phis for s in sweeps for c in CONFIGURATIONS]
-    w = np.array(parallel_map(_frequencies, grid, jobs, "Figs. 4-5")).reshape(phis.size, 2, len(CONFIGURATIONS), 3)
-    dims = ("ply_angle", "sweep", "configuration", "mode")
-    ds = xr.Dataset(
-        {"angular_frequency": _var(dims, w, "rad s-1", "natural circular frequency"),
-         "frequency_parameter": _var(dims, w / case.omega_h, "1", "omega / omega_h")},
-        coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
-                "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda"),
-                "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores"),
-                "mode": _coord("mode", [1, 2, 3], "1", "mode number, by frequency")})
-    return finalize(ds, "Figs. 4-5: stores and frequencies", _paper_parameters(case))
+    coords = {"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+              "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda"),
+              "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")}
+    return _frequency_dataset(case, grid, (phis.size, 2, len(CONFIGURATIONS)),
+                              ("ply_angle", "sweep", "configuration", "mode"), coords,
+                              "Figs. 4-5: stores and frequencies", jobs)
 
 
 def _flutter_sweep(case, phis, sweeps, configurations, theories, jobs, desc):
-    vmax = LAMBDA_MAX * case.semichord * case.omega_h
-    grid = [(case, p, s, c, t == THEORIES[0], vmax)
-            for p in phis for s in sweeps for c in configurations for t in theories]
-    return parallel_map(_flutter, grid, jobs, desc), vmax
+    grid = [(case, p, s, c, t == THEORIES[0]) for p in phis for s in sweeps for c in configurations for t in theories]
+    return parallel_map(_flutter, grid, jobs, desc)
 
 
 def fig06_07_clean_flutter(fast=False, jobs=None, case=None):
@@ -215,25 +246,27 @@ def fig06_07_clean_flutter(fast=False, jobs=None, case=None):
     case = case or load_paper_case()
     phis = ply_angles(fast)
     sweeps = np.array([0.0, 15.0, 30.0, 45.0])
-    res, vmax = _flutter_sweep(case, phis, sweeps, ["clean"], THEORIES, jobs, "Figs. 6-7")
+    res = _flutter_sweep(case, phis, sweeps, ["clean"], THEORIES, jobs, "Figs. 6-7")
     dims = ("ply_angle", "sweep", "theory")
     ds = xr.Dataset(_flutter_variables(res, dims, (phis.size, sweeps.size, 2), case),
                     coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                             "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
                             "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
-    return finalize(ds, "Figs. 6-7: clean-wing flutter", _paper_parameters(case, max_speed_m_s=vmax))
+    ds.attrs.update(_certification(res, case.tolerance))
+    return finalize(ds, "Figs. 6-7: clean-wing flutter", _paper_parameters(case, max_speed_m_s=case.max_speed))
 
 
 def _store_flutter(fast, jobs, case, sweep, title):
     case = case or load_paper_case()
     phis = ply_angles(fast)
-    res, vmax = _flutter_sweep(case, phis, [sweep], CONFIGURATIONS, THEORIES[:1], jobs, title)
+    res = _flutter_sweep(case, phis, [sweep], CONFIGURATIONS, THEORIES[:1], jobs, title)
     dims = ("ply_angle", "configuration")
     ds = xr.Dataset(_flutter_variables(res, dims, (phis.size, len(CONFIGURATIONS)), case),
                     coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                             "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")})
     ds.attrs["sweep_deg"] = sweep
-    return finalize(ds, title, _paper_parameters(case, max_speed_m_s=vmax, sweep_deg=sweep))
+    ds.attrs.update(_certification(res, case.tolerance))
+    return finalize(ds, title, _paper_parameters(case, max_speed_m_s=case.max_speed, sweep_deg=sweep))
 
 
 def fig08_09_store_flutter(fast=False, jobs=None, case=None):
@@ -248,9 +281,11 @@ def fig11_12_store_flutter(fast=False, jobs=None, case=None):
 
 def _damping_curves(args):
     case, phi, configuration, speeds = args
-    system = FlutterSystem(case.wing(phi, 0.0, configuration), case.flow, case.discretization)
-    p = system.pk_sweep(speeds)
-    return p.real[:, :4], p.imag[:, :4]
+    system, p, error, ok = certified_pk_sweep(case.wing(phi, 0.0, configuration), case.flow, speeds, case.tolerance)
+    # the error is relative to the wing's own lowest frequency; the dataset's unit is omega_h
+    error *= system.omega_vacuum[0] / case.omega_h
+    return {"re": p.real, "im": p.imag, "error": error, "terms": system.model.discretization.terms,
+            "converged": error <= case.tolerance}
 
 
 def fig10_hump(fast=False, jobs=None, case=None):
@@ -262,17 +297,20 @@ def fig10_hump(fast=False, jobs=None, case=None):
     configurations = ["clean", "tip store"]
     grid = [(case, p, c, speeds) for p in phis for c in configurations]
     out = parallel_map(_damping_curves, grid, jobs, "Fig. 10")
-    re = np.array([o[0] for o in out]).reshape(phis.size, 2, lam.size, 4)
-    im = np.array([o[1] for o in out]).reshape(phis.size, 2, lam.size, 4)
+    shape = (phis.size, 2, lam.size, 4)
+    re, im = _collect(out, "re", shape), _collect(out, "im", shape)
     wh = case.omega_h
     dims = ("ply_angle", "configuration", "speed_parameter", "mode")
+    err = {"discretization_error": max(o["error"] for o in out),
+           "comment": "discretization_error: absolute, in units of omega_h"}
     ds = xr.Dataset(
-        {"delta": _var(dims, re / wh, "1", "delta = Re(p) / omega_h, positive unstable (p-k)"),
-         "frequency_parameter": _var(dims, im / wh, "1", "Omega = Im(p) / omega_h (p-k)")},
+        {"delta": _var(dims, re / wh, "1", "delta = Re(p) / omega_h, positive unstable (p-k)", **err),
+         "frequency_parameter": _var(dims, im / wh, "1", "Omega = Im(p) / omega_h (p-k)", **err)},
         coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                 "configuration": _coord("configuration", configurations, "1", "external stores"),
                 "speed_parameter": _coord("speed_parameter", lam, "1", "lambda = V / (b omega_h)"),
                 "mode": _coord("mode", [1, 2, 3, 4], "1", "branch, numbered by in-vacuo frequency")})
+    ds.attrs.update(_certification(out, case.tolerance))
     return finalize(ds, "Fig. 10: damping near the flutter-boundary jump", _paper_parameters(case))
 
 
@@ -283,15 +321,22 @@ def goland_wing(**section):
 
 
 def goland_vg(fast=False, jobs=None):
-    """V-g and V-f of Goland's wing (p-k, 8 terms), 5 to 200 m/s."""
+    """V-g and V-f of Goland's wing (p-k, six branches, certified), 5 to 200 m/s."""
     speeds = np.arange(5.0, 200.0 + 1e-9, 5.0 if fast else 1.0)
-    system = FlutterSystem(goland_wing(), Flow(), Discretization(8))
-    ds = system.vg_dataset(speeds)
-    r = system.flutter(400.0)
+    system, p, error, ok = certified_pk_sweep(goland_wing(), Flow(), speeds, branches=6)
+    ds = system.vg_dataset(speeds, roots=p)
+    r = certified_analysis(goland_wing(), Flow(), 400.0, ("flutter",))
     ds.attrs.pop("omega_h")
-    return finalize(ds, "Goland wing: V-g and V-f", {"wing": "Goland", "terms": 8, "density": 1.225,
-                                                     "flutter_speed_m_s": r.speed,
-                                                     "flutter_angular_frequency_rad_s": r.angular_frequency})
+    for name in ("frequency", "angular_frequency", "damping", "growth_rate"):
+        ds[name].attrs.update(discretization_error=error, comment="discretization_error: absolute, in units of "
+                              "the lowest in-vacuo frequency")
+    ds.attrs.update(discretization_error_max=max(error, r.worst), discretization_converged=int(ok and r.converged),
+                    discretization_terms_max=system.model.discretization.terms)
+    return finalize(ds, "Goland wing: V-g and V-f",
+                    {"wing": "Goland", "terms": system.model.discretization.terms, "density": 1.225,
+                     "flutter_speed_m_s": r.values["flutter_speed_m_s"],
+                     "flutter_angular_frequency_rad_s": 2 * np.pi * r.values["flutter_frequency_hz"],
+                     "flutter_discretization_error": r.worst})
 
 
 def _goland_terms(args):
@@ -340,17 +385,23 @@ TIP_GYRATION = 0.2
 
 
 def _tip_point(args):
+    """Galerkin (``n`` terms, or certified when ``n`` is None) and exact results of one tip weight."""
     ratio, eps, n = args
     wing = goland_wing()
     tip = (Store(1.0, ratio * wing.mass, eps, TIP_GYRATION * wing.chord),) if ratio > 0 else ()
     wing = wing.with_(stores=tip)
-    system = FlutterSystem(wing, Flow(), Discretization(n))
-    r = system.flutter(500.0)
-    exact = ExactWing(wing)
-    ex_f = exact.flutter(r.speed, r.angular_frequency) if r.speed else (np.nan, np.nan)
-    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(3, 1.3 * system.omega_vacuum[2], 600)
-    return (system.omega_vacuum[:3], ex_w, r.speed or np.nan, r.angular_frequency or np.nan, r.mode or 0,
-            ex_f[0], ex_f[1])
+    disc = None if n is None else Discretization(n)
+    r = certified_analysis(wing, Flow(), 500.0, ("frequencies", "flutter"), 3, disc, fixed=n is not None,
+                           pk_check=False, warn=False)
+    v = r.values
+    omega = 2 * np.pi * v["natural_frequencies_hz"]
+    speed = v["flutter_speed_m_s"]
+    flutter_omega = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
+    ex_f = ExactWing(wing).flutter(speed, flutter_omega) if speed else (np.nan, np.nan)
+    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(3, 1.3 * omega[2], 600)
+    return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": flutter_omega,
+            "mode": v["flutter_mode"] or 0, "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
+            "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
 
 
 def tip_weight(fast=False, jobs=None):
@@ -358,36 +409,37 @@ def tip_weight(fast=False, jobs=None):
     ratios = np.round(np.arange(0.0, 0.5 + 1e-9, 0.1 if fast else 0.05), 10)
     eps = np.array([0.0, 0.1])
     terms = np.arange(2, 11, 2 if fast else 1)
-    grid = [(r, e, 8) for r in ratios for e in eps] + [(0.1, e, n) for n in terms for e in eps]
+    grid = [(r, e, None) for r in ratios for e in eps] + [(0.1, e, n) for n in terms for e in eps]
     out = parallel_map(_tip_point, grid, jobs, "tip weights")
     mass_out, conv_out = out[: ratios.size * 2], out[ratios.size * 2:]
 
-    def stack(rows, i, shape):
-        return np.array([r[i] for r in rows], dtype=float).reshape(shape)
+    def stack(rows, key, shape):
+        return _collect(rows, key, shape)
     ms, cs = (ratios.size, 2), (terms.size, 2)
     ds = xr.Dataset(
-        {"angular_frequency": _var(("mass_ratio", "cg_offset", "mode"), stack(mass_out, 0, ms + (3,)), "rad s-1",
-                                   "natural circular frequency, Galerkin (8 terms)"),
-         "exact_angular_frequency": _var(("mass_ratio", "cg_offset", "mode"), stack(mass_out, 1, ms + (3,)),
+        {"angular_frequency": _var(("mass_ratio", "cg_offset", "mode"), stack(mass_out, "omega", ms + (3,)), "rad s-1",
+                                   "natural circular frequency, Galerkin (certified)"),
+         "exact_angular_frequency": _var(("mass_ratio", "cg_offset", "mode"), stack(mass_out, "exact_omega", ms + (3,)),
                                          "rad s-1", "natural circular frequency, exact"),
-         "flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, 2, ms), "m s-1", "flutter speed, Galerkin"),
-         "flutter_angular_frequency": _var(("mass_ratio", "cg_offset"), stack(mass_out, 3, ms), "rad s-1",
+         "flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, "speed", ms), "m s-1", "flutter speed, Galerkin"),
+         "flutter_angular_frequency": _var(("mass_ratio", "cg_offset"), stack(mass_out, "flutter_omega", ms), "rad s-1",
                                            "flutter frequency, Galerkin"),
-         "flutter_mode": _var(("mass_ratio", "cg_offset"), stack(mass_out, 4, ms).astype(np.int16), "1",
+         "flutter_mode": _var(("mass_ratio", "cg_offset"), stack(mass_out, "mode", ms).astype(np.int16), "1",
                               "critical branch, by in-vacuo frequency"),
-         "exact_flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, 5, ms), "m s-1", "flutter speed, exact"),
-         "exact_flutter_angular_frequency": _var(("mass_ratio", "cg_offset"), stack(mass_out, 6, ms), "rad s-1",
+         "exact_flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, "exact_speed", ms), "m s-1", "flutter speed, exact"),
+         "exact_flutter_angular_frequency": _var(("mass_ratio", "cg_offset"), stack(mass_out, "exact_flutter_omega", ms), "rad s-1",
                                                  "flutter frequency, exact"),
-         "convergence_flutter_speed": _var(("terms", "cg_offset"), stack(conv_out, 2, cs), "m s-1",
+         "convergence_flutter_speed": _var(("terms", "cg_offset"), stack(conv_out, "speed", cs), "m s-1",
                                            "flutter speed vs terms, tip mass 10 % of the wing"),
-         "convergence_flutter_angular_frequency": _var(("terms", "cg_offset"), stack(conv_out, 3, cs), "rad s-1",
+         "convergence_flutter_angular_frequency": _var(("terms", "cg_offset"), stack(conv_out, "flutter_omega", cs), "rad s-1",
                                                        "flutter frequency vs terms, tip mass 10 % of the wing"),
-         "convergence_angular_frequency": _var(("terms", "cg_offset", "mode"), stack(conv_out, 0, cs + (3,)),
+         "convergence_angular_frequency": _var(("terms", "cg_offset", "mode"), stack(conv_out, "omega", cs + (3,)),
                                                "rad s-1", "natural frequency vs terms, tip mass 10 % of the wing")},
         coords={"mass_ratio": _coord("mass_ratio", ratios, "1", "tip-weight mass / wing mass"),
                 "cg_offset": _coord("cg_offset", eps, "1", "tip-weight CG aft of the elastic axis / chord"),
                 "terms": _coord("terms", terms, "1", "Galerkin terms per field"),
                 "mode": _coord("mode", [1, 2, 3], "1", "mode number")})
+    ds.attrs.update(_certification(mass_out, DEFAULT_TOLERANCE))
     return finalize(ds, "Goland wing with tip weights: Galerkin vs exact",
                     {"wing": "Goland", "tip_radius_of_gyration_chords": TIP_GYRATION, "density": 1.225})
 
@@ -407,19 +459,18 @@ STUDIES = {
 
 
 def _check_terms(args):
-    from .galerkin import basis_condition, root_orders
+    from .galerkin import field_bases
     case, n, basis, shear = args
     wing = case.wing(30.0, 0.0, "clean", shear=shear)
-    disc = Discretization(int(n), basis)
-    gram = max(basis_condition(r, int(n), basis) for r in root_orders(wing).values())
+    disc = Discretization(int(n), basis, "single")
+    gram = max(b.gram_condition() for b in field_bases(wing, disc).values())
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
             model = GalerkinModel(wing, disc)
             omega = modes(model)[0][:3]
-            r = FlutterSystem(wing, case.flow, disc).flutter(LAMBDA_MAX * case.semichord * case.omega_h,
-                                                             pk_check=False)
+            r = FlutterSystem(wing, case.flow, disc).flutter(case.max_speed, pk_check=False)
         except ValueError:  # the basis is numerically singular (monomials at high order): recorded as NaN
             return gram, np.nan, np.full(3, np.nan), np.nan, np.nan
     return gram, np.linalg.cond(model.K), omega, r.speed or np.nan, r.angular_frequency or np.nan
@@ -427,11 +478,25 @@ def _check_terms(args):
 
 def _check_apparent_mass(args):
     case, phi, sweep, variant = args
-    wing = case.wing(phi, sweep)
     flow = Flow(density=case.air_density, swept_apparent_mass=variant)
-    r = FlutterSystem(wing, flow, case.discretization).flutter(LAMBDA_MAX * case.semichord * case.omega_h,
-                                                               pk_check=False)
-    return (r.speed or np.nan), (r.angular_frequency or np.nan)
+    r = certified_analysis(case.wing(phi, sweep), flow, case.max_speed, ("flutter",), pk_check=False, warn=False)
+    v = r.values
+    return {"speed": v["flutter_speed_m_s"] or np.nan,
+            "angular_frequency": 2 * np.pi * v["flutter_frequency_hz"] if v["flutter_frequency_hz"] else np.nan,
+            "error": _error(r, *FLUTTER_KEYS), "terms": r.discretization.terms, "converged": r.converged}
+
+
+#: the store case of the convergence study: paper wing, phi = 20 deg, straight, both stores (mid-span store)
+STORE_CHECK = {"phi": 20.0, "sweep": 0.0, "configuration": "wing and tip stores"}
+
+
+def _store_convergence(args):
+    case, elements, n = args
+    wing = case.wing(STORE_CHECK["phi"], STORE_CHECK["sweep"], STORE_CHECK["configuration"])
+    out, unknowns = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
+                             ("frequencies", "flutter"), 3, pk_check=False)
+    return {"omega": 2 * np.pi * out["natural_frequencies_hz"], "speed": out["flutter_speed_m_s"] or np.nan,
+            "unknowns": unknowns}
 
 
 def numerical_checks(fast=False, jobs=None, case=None):
@@ -451,8 +516,17 @@ def numerical_checks(fast=False, jobs=None, case=None):
     phis = np.arange(-60.0, 61.0, 30.0 if fast else 15.0)
     sweeps = np.array([0.0, 30.0, 45.0])
     variants = ["downwash", "substitution"]
-    am = np.array(parallel_map(_check_apparent_mass, [(case, p, s, v) for p in phis for s in sweeps for v in variants],
-                               jobs, "apparent mass"), dtype=float).reshape(phis.size, sweeps.size, 2, 2)
+    am_out = parallel_map(_check_apparent_mass, [(case, p, s, v) for p in phis for s in sweeps for v in variants],
+                          jobs, "apparent mass")
+    am = np.stack([_collect(am_out, k, (phis.size, sweeps.size, 2)) for k in ("speed", "angular_frequency")], -1)
+    layouts = ["single", "stores"]
+    store_terms = np.arange(2, 31, 4 if fast else 2)
+    sc = parallel_map(_store_convergence, [(case, e, n) for e in layouts for n in store_terms] + [(case, "stores", 30)],
+                      jobs, "store convergence")
+    reference = sc.pop()
+    sc_shape = (2, store_terms.size)
+    sc_omega = _collect(sc, "omega", sc_shape + (3,))
+    sc_speed = _collect(sc, "speed", sc_shape)
     k = np.geomspace(1e-3, 10.0, 41 if fast else 161)
     Ce, Cr = theodorsen(k), theodorsen(k, "rational")
     b, wh = case.semichord, case.omega_h
@@ -475,6 +549,16 @@ def numerical_checks(fast=False, jobs=None, case=None):
          "apparent_mass_flutter_frequency_parameter": _var(("ply_angle", "sweep", "variant"), am[..., 1] / wh, "1",
                                                            "Omega_F with each swept apparent-mass variant",
                                                            comment=nan_note),
+         "store_case_unknowns": _var(("elements", "store_terms"), _collect(sc, "unknowns", sc_shape), "1",
+                                     "Galerkin unknowns (before condensation)"),
+         "store_case_angular_frequency": _var(("elements", "store_terms", "mode"), sc_omega, "rad s-1",
+                                              "natural circular frequency, paper wing with both stores"),
+         "store_case_flutter_speed": _var(("elements", "store_terms"), sc_speed, "m s-1",
+                                          "flutter speed, paper wing with both stores"),
+         "store_case_reference_angular_frequency": _var(("mode",), reference["omega"], "rad s-1",
+                                                        "natural circular frequency, elements at 30 terms"),
+         "store_case_reference_flutter_speed": _var((), reference["speed"], "m s-1",
+                                                    "flutter speed, elements at 30 terms"),
          "theodorsen_exact_real": _var(("k",), Ce.real, "1", "F(k), exact"),
          "theodorsen_exact_imag": _var(("k",), Ce.imag, "1", "G(k), exact"),
          "theodorsen_rational_real": _var(("k",), Cr.real, "1", "F(k), Eq. (18)"),
@@ -486,7 +570,11 @@ def numerical_checks(fast=False, jobs=None, case=None):
                 "ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                 "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda"),
                 "variant": _coord("variant", variants, "1", "swept apparent-mass model (M_theta theta')"),
+                "elements": _coord("elements", layouts, "1", "trial functions: the paper's single polynomial, "
+                                   "or elements split at the store stations"),
+                "store_terms": _coord("store_terms", store_terms, "1", "polynomial terms per field (per element)"),
                 "k": _coord("k", k, "1", "reduced frequency")})
+    ds.attrs["store_case"] = json.dumps(STORE_CHECK)
     return finalize(ds, "Numerical checks", _paper_parameters(case))
 
 
@@ -511,10 +599,7 @@ CONDITIONS = (("clean, R = 81", 0.0, "clean", True), ("clean, Kirchhoff", 0.0, "
 
 def _sensitivity_point(args):
     case, phi, sweep, configuration, shear = args
-    wing = case.wing(phi, sweep, configuration, shear=shear)
-    r = FlutterSystem(wing, case.flow, case.discretization).flutter(LAMBDA_MAX * case.semichord * case.omega_h,
-                                                                     pk_check=False)
-    return (r.speed or np.nan), (r.angular_frequency or np.nan), (r.reduced_frequency or np.nan), r.mode or 0, np.nan
+    return _flutter((case, phi, sweep, configuration, shear))
 
 
 def sensitivity(fast=False, jobs=None):
@@ -525,18 +610,20 @@ def sensitivity(fast=False, jobs=None):
     variants = list(SENSITIVITY)
     cases = [replace(base, **SENSITIVITY[v]) for v in variants]
     grid = [(c, p, s, conf, sh) for c in cases for p in phis for (_, s, conf, sh) in CONDITIONS]
-    res = np.array(parallel_map(_sensitivity_point, grid, jobs, "sensitivity"), dtype=float)
-    res = res.reshape(len(variants), phis.size, len(CONDITIONS), 5)
+    out = parallel_map(_sensitivity_point, grid, jobs, "sensitivity")
+    shape = (len(variants), phis.size, len(CONDITIONS))
     scale = np.array([c.semichord * c.omega_h for c in cases])[:, None, None]
     dims = ("variant", "ply_angle", "condition")
     ds = xr.Dataset(
-        {"flutter_speed_parameter": _var(dims, res[..., 0] / scale, "1", "lambda_F = V_F / (b omega_h)",
-                                         comment="NaN: no flutter below the search limit"),
-         "flutter_mode": _var(dims, res[..., 3].astype(np.int16), "1", "critical branch (0: none)"),
+        {"flutter_speed_parameter": _var(dims, _collect(out, "speed", shape) / scale, "1",
+                                         "lambda_F = V_F / (b omega_h)", comment="NaN: no flutter below the search limit",
+                                         discretization_error=max(o["error"] for o in out)),
+         "flutter_mode": _var(dims, _collect(out, "mode", shape, np.int16), "1", "critical branch (0: none)"),
          "omega_h": _var(("variant",), [c.omega_h for c in cases], "rad s-1", "omega_h of each variant")},
         coords={"variant": _coord("variant", variants, "1", "change to the assumed paper wing"),
                 "ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                 "condition": _coord("condition", [c[0] for c in CONDITIONS], "1", "stores, sweep and theory")})
+    ds.attrs.update(_certification(out, base.tolerance))
     return finalize(ds, "Sensitivity of the paper's landmarks to the assumed wing",
                     {"baseline": asdict(base), "variants": SENSITIVITY})
 

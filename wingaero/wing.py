@@ -5,7 +5,7 @@ from typing import Literal
 import numpy as np
 
 from .section import IDX, STATE, BeamSection, LaminateSection
-from .validation import require_choice, require_positive, require_range
+from .checks import require_choice, require_positive, require_range
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
 
