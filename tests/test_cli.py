@@ -23,9 +23,36 @@ def test_goland_json_keys_and_values():
     assert out["natural_frequencies_hz"] == sorted(out["natural_frequencies_hz"])
     assert out["natural_frequencies_hz"][0] == pytest.approx(48.15 / (2 * 3.141592653589793), rel=1e-3)
     assert out["divergence_speed_m_s"] == pytest.approx(252.28, rel=1e-4)
-    assert out["flutter_speed_m_s"] == pytest.approx(136.98, rel=3e-3)
-    assert out["flutter_frequency_hz"] == pytest.approx(11.146, rel=1e-2)
+    # Goland's 136.98 m/s and 70.03 rad/s: the model's exact solution is 2.2e-4 and 1.7e-4 below them
+    # (input rounding of the published data); 3e-4 is that measured difference with a margin
+    assert out["flutter_speed_m_s"] == pytest.approx(136.98, rel=3e-4)
+    assert out["flutter_frequency_hz"] * 2 * 3.141592653589793 == pytest.approx(70.03, rel=3e-4)
     assert out["flutter_mode"] == 2
+    # certified: every reported number carries its estimated error, all within the default tolerance
+    err = out["discretization_error"]
+    assert set(err) >= {"natural_frequencies_hz", "divergence_speed_m_s", "flutter_speed_m_s", "flutter_frequency_hz"}
+    assert len(err["natural_frequencies_hz"]) == len(out["natural_frequencies_hz"])
+    assert max(err["natural_frequencies_hz"]) <= 1e-6 and err["flutter_speed_m_s"] <= 1e-6
+    assert out["discretization"]["converged"] and out["divergence_search_limit_m_s"] == 400.0
+
+
+def test_fixed_terms_report_their_own_error(tmp_path):
+    """Two terms cannot resolve Goland's wing: the estimate says so and a warning is printed."""
+    case = tmp_path / "coarse.toml"
+    case.write_text(GOLAND.replace("[solution]", "[solution]\nterms = 2"))
+    res = run("analyze", str(case), "--json")
+    out = json.loads(res.stdout)
+    assert out["discretization"]["terms"] == 2 and not out["discretization"]["converged"]
+    assert out["discretization_error"]["flutter_speed_m_s"] > 1e-4
+    assert "solution.tolerance" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_divergence_above_the_search_limit_is_none(tmp_path):
+    case = tmp_path / "limit.toml"
+    case.write_text(GOLAND.replace("max_speed = 400.0", "max_speed = 200.0"))
+    out = json.loads(run("analyze", str(case), "--json").stdout)
+    assert out["divergence_speed_m_s"] is None and out["divergence_search_limit_m_s"] == 200.0
+    assert out["flutter_speed_m_s"] == pytest.approx(136.95, rel=1e-4)
 
 
 def test_laminate_case_runs():
@@ -50,8 +77,12 @@ BAD = [
     ("semispan = 6.096", "semispan = 0.0", "geometry.semispan"),
     ("sweep = 0.0", "sweep = 90.0", "geometry.sweep"),
     ("sweep = 0.0", "sweep = -120.0", "geometry.sweep"),
-    ("terms = 8", "terms = 0", "solution.terms"),
-    ("terms = 8", "terms = 2.5", "solution.terms"),
+    ("[solution]", "[solution]\nterms = 0", "solution.terms"),
+    ("[solution]", "[solution]\nterms = 2.5", "solution.terms"),
+    ("tolerance = 1e-6", "tolerance = 0.5", "solution.tolerance"),
+    ("tolerance = 1e-6", "tolerance = 0", "solution.tolerance"),
+    ('elements = "stores"', 'elements = "many"', "solution.elements"),
+    ('elements = "stores"', 'elements = "stores"\nbasis = "monomial"', "solution.basis"),
     ('theodorsen = "exact"', 'theodorsen = "approx"', "flow.theodorsen"),
     ('model = "beam"', 'model = "shell"', "section.model"),
     ('warping = "free"', 'warping = "partial"', "section.warping"),

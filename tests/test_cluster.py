@@ -7,7 +7,7 @@ distributed = pytest.importorskip("distributed")
 
 from wingaero.cluster import flutter_sweep  # noqa: E402
 from wingaero.paper import load_paper_case  # noqa: E402
-from wingaero.studies import LAMBDA_MAX, _flutter, fig03_warping, parallel_map  # noqa: E402
+from wingaero.studies import _flutter, fig03_warping, parallel_map  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -23,11 +23,9 @@ def test_xarray_dask_sweep_matches_the_process_pool(client):
     ds = flutter_sweep(case, angles, sweeps, chunk=2)
     assert ds.flutter_speed.chunks is not None  # lazy, on dask
     ds = ds.compute()
-    vmax = LAMBDA_MAX * case.semichord * case.omega_h
-    pool = np.array(parallel_map(_flutter, [(case, p, s, "clean", True, vmax) for p in angles for s in sweeps], 2),
-                    dtype=float).reshape(3, 2, 5)
-    np.testing.assert_array_equal(ds.flutter_speed.values, pool[..., 0])
-    np.testing.assert_array_equal(ds.flutter_mode.values, pool[..., 3])
+    pool = parallel_map(_flutter, [(case, p, s, "clean", True) for p in angles for s in sweeps], 2)
+    np.testing.assert_array_equal(ds.flutter_speed.values, np.reshape([r["speed"] for r in pool], (3, 2)))
+    np.testing.assert_array_equal(ds.flutter_mode.values, np.reshape([r["mode"] for r in pool], (3, 2)))
 
 
 def test_study_on_the_dask_engine_is_identical(client, monkeypatch):

@@ -95,8 +95,8 @@ def test_hump_mode_is_caught_whatever_the_grid():
     """Paper wing, tip store, phi = 5 deg: branch 3 is unstable only over a band of speeds (Fig. 10)."""
     from wingaero.paper import load_paper_case
     case = load_paper_case()
-    system = FlutterSystem(case.wing(5.0, 0.0, "tip store"), case.flow, case.discretization)
-    vmax = 150 * case.semichord * case.omega_h
+    system = FlutterSystem(case.wing(5.0, 0.0, "tip store"), case.flow, Discretization(8))
+    vmax = case.max_speed
     fine = system.flutter(vmax, points=60)
     assert fine.mode == 3 and fine.pk_speed == pytest.approx(fine.speed, rel=1e-8)
     for points in (4, 8, 24):

@@ -42,8 +42,11 @@ def test_swept_back_wing_diverges_later_or_never(goland):
 def test_stores_do_not_change_divergence():
     clean = plate(20.0, sweep=-20.0)
     loaded = clean.with_(stores=(Store(0.5, 0.3 * clean.mass, -0.4, 0.2), Store(1.0, 0.1 * clean.mass, -0.4, 0.2)))
-    assert divergence_pressure(GalerkinModel(loaded), Flow()) == pytest.approx(
-        divergence_pressure(GalerkinModel(clean), Flow()), rel=1e-12)
+    # by construction (no store term in K or A_s); the element break at the store changes the trial
+    # space, so the two agree to the discretization error: measured 1e-8 at 16 terms, 3e-11 (round-off)
+    # at 24
+    assert divergence_pressure(GalerkinModel(loaded, Discretization(24)), Flow()) == pytest.approx(
+        divergence_pressure(GalerkinModel(clean, Discretization(24)), Flow()), rel=1e-9)
 
 
 def test_rigid_incidence_twist_closed_form(goland):

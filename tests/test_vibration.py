@@ -30,7 +30,7 @@ def test_uniform_cantilever_bending_and_torsion_exact():
 def test_ritz_frequencies_never_increase_with_terms(basis):
     previous = None
     for n in range(2, 11 if basis == "legendre" else 8):
-        f = natural_frequencies(plate(30.0), Discretization(n, basis))[:4]
+        f = natural_frequencies(plate(30.0), Discretization(n, basis, "single"))[:4]
         if previous is not None:
             assert np.all(f <= previous * (1 + 1e-11))
         previous = f
@@ -108,8 +108,8 @@ def test_vibration_dataset_has_units_and_shapes(goland):
 def test_monomial_basis_at_high_order_warns_then_refuses_naming_the_fix():
     with pytest.warns(RuntimeWarning, match="legendre"):
         with pytest.raises(ValueError, match="solution.terms.*legendre"):
-            natural_frequencies(plate(30.0), Discretization(14, "monomial"))
+            natural_frequencies(plate(30.0), Discretization(14, "monomial", "single"))
     with pytest.warns(RuntimeWarning, match="legendre"):  # 8 monomials, Kirchhoff: warned, still answered
-        f = natural_frequencies(plate(30.0, shear=False), Discretization(8, "monomial"))[:3]
+        f = natural_frequencies(plate(30.0, shear=False), Discretization(8, "monomial", "single"))[:3]
     np.testing.assert_allclose(f, natural_frequencies(plate(30.0, shear=False), Discretization(8))[:3], rtol=1e-8)
     assert np.all(np.isfinite(natural_frequencies(plate(30.0), Discretization(14, "legendre"))))

@@ -200,8 +200,10 @@ def _clean(x):
 
 
 def _error(e):
+    """An error estimate for JSON: None where it cannot be estimated (only one discretization has the result)."""
     e = np.asarray(e, float)
-    return [float(x) for x in e] if e.ndim else float(e)
+    values = [float(x) if np.isfinite(x) else None for x in np.atleast_1d(e)]
+    return values if e.ndim else values[0]
 
 
 def analyze(case, frequencies=8):

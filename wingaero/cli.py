@@ -29,9 +29,10 @@ def _summary(res):
     else:
         lines.append(f"flutter: {res['flutter_speed_m_s']:.6g} m/s, {res['flutter_frequency_hz']:.6g} Hz, "
                      f"k = {res['flutter_reduced_frequency']:.5g}, branch {res['flutter_mode']}")
-    worst = max(max(e) if isinstance(e, list) else e for e in err.values())
+    flat = [x for e in err.values() for x in (e if isinstance(e, list) else [e])]
+    worst = "not estimable" if None in flat else f"{max(flat):.1e}"
     lines.append(f"discretization: {d['terms']} terms per field on {len(d['element_breaks']) - 1} element(s), "
-                 f"{d['unknowns']} unknowns; largest estimated relative error {worst:.1e}"
+                 f"{d['unknowns']} unknowns; largest estimated relative error {worst}"
                  + ("" if d["converged"] else f" (tolerance {d['tolerance']:.0e} NOT reached)"))
     return "\n".join(lines)
 

@@ -224,12 +224,16 @@ class FlutterSystem:
 
     # --- p-k ------------------------------------------------------------------
     def pk_eigen(self, speed, k):
-        """Roots p of p^2 M + K - (V cos L / b)^2 k^2 A(k), stacked over k; Im(p) >= 0."""
+        """Roots p of p^2 M + K - (V cos L / b)^2 k^2 A(k), stacked over k; Im(p) >= 0.
+
+        Solved as S^-1 M a = -(1/p^2) a with S = K - (V cos L / b)^2 k^2 A(k), which is
+        as well conditioned as K whatever the conditioning of M (short elements, heavy stores).
+        """
         U = speed * self.cos
         k = np.asarray(k, float)
-        D = np.linalg.solve(self.M, self.K - (U / self.b) ** 2 * k[..., None, None] ** 2 * self.aero.matrix(k))
-        lam, vec = np.linalg.eig(D)
-        p = np.sqrt(-lam + 0j)
+        S = self.K - (U / self.b) ** 2 * k[..., None, None] ** 2 * self.aero.matrix(k)
+        lam, vec = np.linalg.eig(np.linalg.solve(S, np.broadcast_to(self.M, S.shape)))
+        p = np.sqrt(-1 / np.where(lam == 0, 1e-300, lam) + 0j)
         p = np.where(p.imag < 0, -p, p)
         return p, vec
 

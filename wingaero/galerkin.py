@@ -19,6 +19,7 @@ Both vanish at the root to the order the geometric boundary conditions (Eq. 7)
 demand; the natural (tip) conditions follow from the variational statement.
 """
 from dataclasses import dataclass
+import functools
 import warnings
 
 import numpy as np
@@ -64,12 +65,13 @@ def continuity_orders(wing):
 
 
 def element_breaks(wing):
-    """Element end points on eta: 0, every store station inside the span, 1.
+    """Element end points on eta: 0, every station of a store with mass inside the span, 1.
 
-    Stations closer than 1e-9 to each other or to an end count as one.
+    Stations closer than 1e-9 to each other or to an end count as one; a massless
+    store exerts no force, so the fields do not kink there and it needs no break.
     """
     breaks = [0.0]
-    for x in sorted(s.position for s in wing.stores):
+    for x in sorted(s.position for s in wing.stores if s.mass > 0):
         if breaks[-1] + 1e-9 < x < 1.0 - 1e-9:
             breaks.append(x)
     return np.array(breaks + [1.0])
@@ -118,10 +120,15 @@ class FieldBasis:
         return self.local(eta, order) @ self.Z
 
     def gram_condition(self):
-        """Condition number of the Gram matrix int_0^1 phi_i phi_j d eta (exact)."""
+        """Condition number of the Gram matrix int_0^1 phi_i phi_j d eta, diagonally scaled (exact).
+
+        The scaling makes it a measure of near linear dependence alone, blind to how
+        each function happens to be normalised (unit diagonal).
+        """
         h = np.repeat(np.diff(self.breaks), self.degree + 1)
         G = self.Z.T @ (self.Z * (h / (2 * np.tile(np.arange(self.degree + 1), self.elements) + 1))[:, None])
-        return float(np.linalg.cond(G))
+        d = 1 / np.sqrt(np.diag(G))
+        return float(np.linalg.cond(G * d[:, None] * d[None, :]))
 
 
 def _single_polynomial(root_order, terms, kind):
@@ -138,27 +145,55 @@ def _single_polynomial(root_order, terms, kind):
 
 
 def _elementwise(breaks, root_order, continuity, terms):
-    """Legendre series of degree root_order + terms - 1 on each element, joined C^(continuity - 1).
+    """Legendre series of one degree on each element, joined C^(continuity - 1) (a p-version element).
 
-    The root conditions (root_order derivatives vanish at eta = 0) and the interface
-    conditions (continuity derivatives agree on both sides) are rows of a constraint
-    matrix; the trial functions are an orthonormal basis of its null space. With one
-    element this is the space of the single Legendre polynomial.
+    The unknowns are the first ``continuity`` derivatives at every break but the tip,
+    each times L^j with L the shorter adjoining element, and each element's own
+    functions. An element between two breaks carries the 2 * continuity Hermite
+    interpolants of those end values (degree 2 continuity - 1) and bubbles
+    (1 - xi^2)^continuity P_j(xi) that vanish at both ends to that order; the tip
+    element carries the Taylor polynomials of its inboard end values and functions
+    (1 + xi)^continuity P_j(xi) free at the tip. Shared end values make the field
+    C^(continuity - 1) exactly; the basis stays local and scaled, so that a short
+    element (a store near the root, the tip or another store) keeps the matrices well
+    conditioned. The root's first ``root_order`` end values are zero and left out. With
+    one element this spans the space of the single Legendre polynomial.
     """
-    degree = root_order + terms - 1
+    c = continuity
+    degree = max(root_order + terms - 1, 2 * c - 1)
     p1, n_el = degree + 1, breaks.size - 1
     h = np.diff(breaks)
+    L = np.minimum(np.concatenate([h[:1], h]), np.concatenate([h, h[-1:]]))  # length scale at each break
+    ends = [(b, j) for b in range(n_el) for j in range(c) if b > 0 or j >= root_order]
+    index = {e: i for i, e in enumerate(ends)}
+    own = [p1 - 2 * c] * (n_el - 1) + [p1 - c]
+    first = len(ends) + np.concatenate([[0], np.cumsum(own)])
+    Z = np.zeros((n_el * p1, first[-1]))
+    for e in range(n_el):
+        tip = e == n_el - 1
+        shared = [(e, -1.0)] if tip else [(e, -1.0), (e + 1, 1.0)]
+        # end functions: the Legendre combinations whose scaled end derivatives are the unit vectors
+        V = np.array([_legendre_derivatives([x], c * len(shared) - 1, j, 2 / h[e])[0] * L[b] ** j
+                      for b, x in shared for j in range(c)])
+        H = np.linalg.inv(V)
+        for k, key in enumerate((b, j) for b, _ in shared for j in range(c)):
+            if key in index:
+                Z[e * p1: e * p1 + H.shape[0], index[key]] = H[:, k]
+        Z[e * p1:(e + 1) * p1, first[e]:first[e + 1]] = _bubbles(c, degree, tip)
+    return FieldBasis(breaks, degree, Z)
 
-    def row(element, end, order):  # d^order/d eta^order at one end (-1 or 1) of one element
-        r = np.zeros(n_el * p1)
-        r[element * p1:(element + 1) * p1] = _legendre_derivatives([end], degree, order, 2 / h[element])[0]
-        return r
 
-    rows = [row(0, -1.0, j) for j in range(root_order)]
-    rows += [row(e, 1.0, j) - row(e + 1, -1.0, j) for e in range(n_el - 1) for j in range(continuity)]
-    C = np.array(rows).reshape(-1, n_el * p1)
-    C /= np.linalg.norm(C, axis=1, keepdims=True)
-    return FieldBasis(breaks, degree, scipy.linalg.null_space(C) if C.size else np.eye(n_el * p1))
+@functools.lru_cache(maxsize=None)
+def _bubbles(c, degree, tip=False):
+    """Legendre coefficients of (1 - xi^2)^c P_j(xi) (vanishing to order c at both ends), or with
+    ``tip`` of (1 + xi)^c P_j(xi) (at the inboard end only), up to ``degree``; each scaled to a largest of 1."""
+    weight = (Legendre([1, 1]) if tip else Legendre([1, 0, -1])) ** c  # 1 + xi, or 3/2 (1 - xi^2)
+    out = np.zeros((degree + 1, degree + 1 - (1 if tip else 2) * c))
+    for j in range(out.shape[1]):
+        coef = (weight * Legendre.basis(j)).coef
+        out[: coef.size, j] = coef / np.max(np.abs(coef))
+    out.flags.writeable = False
+    return out
 
 
 def field_bases(wing, discretization):
@@ -327,7 +362,9 @@ class GalerkinModel:
         through a store on a swept wing. Writing q = Y a + Z b with Z the massless
         directions, b = -(Z^T K Z)^-1 Z^T K Y a exactly, so q = T a and the reduced
         matrices T^T K T, T^T M T have a positive definite mass matrix. Aerodynamic
-        loads act on h and theta only, so they never touch Z.
+        loads act on h and theta only, so they never touch Z. The columns of T are
+        scaled to unit diagonal of T^T K T (Jacobi scaling): eigenvalues do not change,
+        and elements of very different lengths keep the matrices well conditioned.
         """
         massive = [np.eye(self.ndof)[:, self.block(f)] for f in ("h", "theta")]
         if self.wing.section.transverse_shear:
@@ -345,7 +382,7 @@ class GalerkinModel:
                 massive.append(np.linalg.qr(np.array(Nf).T)[0])
         Y = np.linalg.qr(np.hstack(massive))[0]
         Z = np.linalg.svd(Y.T)[2][Y.shape[1]:].T  # orthogonal complement
-        if Z.shape[1] == 0:
-            return Y
-        KZ = self.K @ Z
-        return Y - Z @ np.linalg.solve(Z.T @ KZ, KZ.T @ Y)
+        if Z.shape[1]:
+            KZ = self.K @ Z
+            Y = Y - Z @ np.linalg.solve(Z.T @ KZ, KZ.T @ Y)
+        return Y / np.sqrt(np.einsum("ij,ik,kj->j", Y, self.K, Y))
