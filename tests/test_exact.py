@@ -11,7 +11,7 @@ from wingaero.section import BeamSection
 from wingaero.vibration import natural_frequencies
 from wingaero.wing import Store, Wing
 
-from conftest import GOLAND
+from conftest import GOLAND, plate
 
 L, C, EI, GJ, M, I = 6.096, 1.8288, 9.77e6, 0.987e6, 35.71, 8.64
 
@@ -73,5 +73,60 @@ def test_galerkin_tip_weight_flutter_matches_exact(eps, mass_ratio):
 def test_exact_solver_refuses_what_it_cannot_do():
     with pytest.raises(ValueError, match="geometry.sweep"):
         ExactWing(wing().with_(sweep=10.0))
-    with pytest.raises(ValueError, match="stores"):
-        ExactWing(wing().with_(stores=(Store(0.5, 10.0),)))
+    with pytest.raises(ValueError, match="section.warping_stiffness"):
+        ExactWing(wing(warping_stiffness=1e4))
+    with pytest.raises(ValueError, match="section.transverse_shear"):
+        ExactWing(plate(30.0, shear=False))
+
+
+# --- stores anywhere: the certified Galerkin result against the exact transfer-matrix solution ----------
+# The two share the strip-theory coefficients and the section matrices, nothing of the discretization.
+# Measured agreement: 1e-12 (beam), 1e-9 (plate-beam; the shear model's boundary layers); the project's
+# target is 1e-5, these tests ask 1e-7.
+EXACT_RTOL = 1e-7
+
+
+def _stored(base, stores):
+    m = base.mass
+    return base.with_(stores=tuple(Store(eta, mu * m, eps, kp) for eta, mu, eps, kp in stores))
+
+
+STORE_CASES = {
+    "beam K, mid-span": (wing(coupling_stiffness=0.3 * np.sqrt(EI * GJ)), [(0.5, 0.3, 0.1, 0.37)]),
+    "beam K<0, inboard heavy": (wing(coupling_stiffness=-0.4 * np.sqrt(EI * GJ)), [(0.25, 0.6, -0.2, 0.3)]),
+    "beam, three stores": (wing(coupling_stiffness=0.2 * np.sqrt(EI * GJ)),
+                           [(0.3, 0.4, -0.2, 0.3), (0.75, 0.2, 0.15, 0.2), (1.0, 0.1, 0.1, 0.3)]),
+    "beam, near the tip": (wing(), [(0.97, 0.3, 0.2, 0.4)]),
+    "plate 0, interior": (plate(0.0), [(0.4, 0.3, -0.4, 0.25)]),
+    "plate 90, free warping, two": (plate(90.0, warping="free"), [(0.5, 0.3, -0.4, 0.25), (1.0, 0.1, -0.4, 0.25)]),
+    "plate 30, interior aft": (plate(30.0), [(0.6, 0.3, 0.2, 0.25)]),
+    "plate -45, two interior": (plate(-45.0), [(0.2, 0.5, 0.1, 0.2), (0.7, 0.2, -0.3, 0.3)]),
+}
+
+
+@pytest.mark.parametrize("name", STORE_CASES)
+def test_certified_galerkin_matches_exact_with_stores_anywhere(name):
+    from wingaero.convergence import certified_analysis
+    base, stores = STORE_CASES[name]
+    w = _stored(base, stores)
+    r = certified_analysis(w, Flow(), 1000.0, count=4)
+    assert r.converged
+    omega = 2 * np.pi * r.values["natural_frequencies_hz"]
+    exact = ExactWing(w, Flow(density=0.0)).natural_frequencies(4, omega_max=1.1 * omega[3], points=400)
+    np.testing.assert_allclose(omega, exact, rtol=EXACT_RTOL)
+    if r.values["flutter_speed_m_s"] is not None:
+        V, w_f = ExactWing(w).flutter(r.values["flutter_speed_m_s"], 2 * np.pi * r.values["flutter_frequency_hz"])
+        assert r.values["flutter_speed_m_s"] == pytest.approx(V, rel=EXACT_RTOL)
+        assert 2 * np.pi * r.values["flutter_frequency_hz"] == pytest.approx(w_f, rel=EXACT_RTOL)
+
+
+def test_single_polynomial_converges_only_algebraically_with_an_interior_store():
+    """The paper's method: a kink at the store that no polynomial represents (error ~ 1/n)."""
+    w = _stored(wing(), [(0.5, 0.3, 0.0, 0.37)])
+    exact = ExactWing(w, Flow(density=0.0)).natural_frequencies(4, points=800)
+    err = {n: abs(natural_frequencies(w, Discretization(n, elements="single"))[3] * 2 * np.pi / exact[3] - 1)
+           for n in (8, 16, 32)}
+    assert 1e-4 < err[32] < err[16] < err[8]  # slow: still above 1e-4 at 32 terms
+    assert err[8] / err[32] < 16  # algebraic: far less than the exponential gain of the element layout
+    elements = abs(natural_frequencies(w, Discretization(8))[3] * 2 * np.pi / exact[3] - 1)
+    assert elements < 1e-5

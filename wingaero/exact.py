@@ -153,7 +153,7 @@ class ExactWing:
         s = np.array([1 / l, 1.0, 1.0, l])
         return np.concatenate([s, s * l / np.diag(self.P)])
 
-    def natural_frequencies(self, count=5, omega_max=None, points=4000):
+    def natural_frequencies(self, count=5, omega_max=None, points=1000):
         """In-vacuo circular frequencies [rad/s] from sign changes of the real determinant."""
         if omega_max is None:
             omega_max = self._frequency_scale(count)
