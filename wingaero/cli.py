@@ -1,4 +1,4 @@
-"""Command line: ``wingaero analyze CASE.toml [--json]``.
+"""Command line: ``wingaero analyze CASE.toml [--json]``, ``wingaero claims [--json]``, ``wingaero reproduce``.
 
 Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr).
 """
@@ -43,9 +43,21 @@ def main(argv=None):
     p = sub.add_parser("analyze", help="frequencies, divergence and flutter of a case file")
     p.add_argument("case", help="TOML case file")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
+    c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .reproduce import add_parser as add_reproduce
     add_reproduce(sub)
     args = parser.parse_args(argv)
+    if args.command == "claims":
+        from .claims import evaluate, load_datasets
+        rows = evaluate(load_datasets())
+        if args.json:
+            print(json.dumps(rows))
+        else:
+            for r in rows:
+                print(f"[{r['verdict']}] {'Fig. ' * r['figure'][0].isdigit()}{r['figure']}: {r['claim']}\n    criterion: {r['criterion']}\n"
+                      f"    number: {r['number']}")
+        return 0
     if args.command == "analyze":
         try:
             with warnings.catch_warnings(record=True) as caught:
