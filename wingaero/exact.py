@@ -189,7 +189,10 @@ class ExactWing:
             return [D.real, D.imag]
 
         sol = scipy.optimize.root(residual, [1.0, 1.0], method="hybr", options={"xtol": tol})
-        if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-8:
+        # the determinant is O(1) away from its zeros and changes by O(1) per unit relative change of V
+        # or omega, so a residual below 1e-11 is a root to about 1e-11, even where MINPACK, started
+        # on the root, reports no progress
+        if np.max(np.abs(residual(sol.x))) > 1e-11:
             raise RuntimeError(f"exact flutter root not found near V = {speed_guess:g} m/s: {sol.message}")
         V, w = sol.x[0] * speed_guess, sol.x[1] * omega_guess
         return float(V), float(w)

@@ -47,19 +47,40 @@ def weight_load(model, gravity=STANDARD_GRAVITY):
     return f
 
 
-def divergence_pressure(model, flow):
-    """Smallest positive normal dynamic pressure q_n at which K - q_n A_s is singular [Pa].
+def divergence_mode(model, flow):
+    """Smallest positive normal dynamic pressure q_n at which K - q_n A_s is singular [Pa], and its shape.
 
     Solved as the generalized eigenproblem A_s q = mu K q (K positive definite),
-    q_n = 1 / mu for the largest real positive mu. Returns None when no real
-    positive root exists (no divergence, typical of swept-back wings).
+    q_n = 1 / mu for the largest real positive mu. Returns (None, None) when no real
+    positive root exists (no divergence, typical of swept-back wings). Whether a root
+    is a result or an artefact of the discretization is decided by refining
+    (:mod:`wingaero.convergence`): a root that moves is none.
     """
     A = static_aero_matrix(model, flow)
-    mu = scipy.linalg.eigvals(A, model.K)
-    mu = mu[np.isfinite(mu)]
+    mu, vec = scipy.linalg.eig(A, model.K)
+    ok = np.isfinite(mu)
+    mu, vec = mu[ok], vec[:, ok]
     scale = np.max(np.abs(mu)) if mu.size else 0.0
-    real = mu[(np.abs(mu.imag) <= 1e-9 * scale) & (mu.real > 1e-12 * scale)].real
-    return 1.0 / real.max() if real.size else None
+    real = np.flatnonzero((np.abs(mu.imag) <= 1e-9 * scale) & (mu.real > 1e-12 * scale))
+    if real.size == 0:
+        return None, None
+    i = real[np.argmax(mu.real[real])]
+    return float(1.0 / mu[i].real), vec[:, i].real
+
+
+def divergence_pressure(model, flow):
+    """q_n at divergence [Pa], or None (:func:`divergence_mode`)."""
+    return divergence_mode(model, flow)[0]
+
+
+def strain_energy_density(model, q):
+    """Strain energy per unit span of each strain component at the quadrature points, (len(eta), strains) [N].
+
+    The diagonal share 1/2 eps_i (C eps)_i of each strain eps_i; the rows sum to the energy density.
+    """
+    E, C = model.wing.section.strains(model.wing.chord)
+    eps = np.einsum("ij,pja,a->pi", E, model.N, q)
+    return 0.5 * eps * (eps @ C.T)
 
 
 def divergence_speed(q_n, density, sweep_rad):

@@ -1,0 +1,93 @@
+"""The claims' verdicts: computed from the datasets, and able to come out otherwise."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wingaero import claims
+from wingaero.claims import CLAIMS, KIRCHHOFF, SHEAR, VERDICTS, evaluate, load_datasets
+
+
+@pytest.fixture(scope="module")
+def data():
+    return load_datasets()
+
+
+def decide(name, data):
+    return next(c for c in CLAIMS if c.name == name).decide(data)[1]
+
+
+def with_(data, name, ds):
+    return {**data, name: ds}
+
+
+def test_every_claim_has_a_criterion_and_a_valid_verdict(data):
+    rows = evaluate(data)
+    assert len({r["name"] for r in rows}) == len(CLAIMS)
+    for r in rows:
+        assert r["verdict"] in VERDICTS and len(r["criterion"]) > 30 and r["number"]
+
+
+def test_figure_ranges_are_one_per_figure():
+    for c in CLAIMS:
+        for fig in c.figure.replace("Conclusions", "").replace(" ", "").split(","):
+            assert fig == "" or fig in claims.PLY_RANGES
+
+
+def test_tip_store_band_verdict_follows_the_band(data):
+    ds = data["fig08_09_store_flutter"].copy(deep=True)
+    m = ds.flutter_mode
+    tip = m.configuration == "tip store"
+    ds["flutter_mode"] = m.where(~tip, 2)
+    assert decide("tip_store_mode3_band", with_(data, "fig08_09_store_flutter", ds)) == "not"
+    band = tip & (m.ply_angle >= 6) & (m.ply_angle <= 20)
+    ds["flutter_mode"] = ds.flutter_mode.where(~band, 3)
+    assert decide("tip_store_mode3_band", with_(data, "fig08_09_store_flutter", ds)) == "reproduced"
+    low = tip & (m.ply_angle >= 0) & (m.ply_angle <= 2)  # a second band, far from the paper's lower edge
+    ds["flutter_mode"] = ds.flutter_mode.where(~low, 3)
+    assert decide("tip_store_mode3_band", with_(data, "fig08_09_store_flutter", ds)) == "partly"
+
+
+def test_kirchhoff_verdict_turns_when_the_theories_swap(data):
+    ds = data["fig06_07_clean_flutter"].copy(deep=True)
+    swapped = ds.assign_coords(theory=[KIRCHHOFF, SHEAR])
+    assert decide("kirchhoff_overestimates_flutter_speed", with_(data, "fig06_07_clean_flutter", swapped)) == "not"
+
+
+def test_by_construction_claims_fail_when_the_code_breaks_them(data):
+    warp = data["fig03_warping"].copy(deep=True)
+    warp["angular_frequency"].loc[dict(warping="restrained")] *= 0.99
+    assert decide("warping_restraint_raises_frequencies", with_(data, "fig03_warping", warp)) == "not"
+    freq = data["fig04_05_store_frequencies"].copy(deep=True)
+    freq["angular_frequency"].loc[dict(configuration="tip store")] *= 1.5
+    assert decide("stores_lower_frequencies", with_(data, "fig04_05_store_frequencies", freq)) == "not"
+
+
+def test_hump_switch_verdict_reads_the_damping(data):
+    ds = data["fig10_hump"].copy(deep=True)
+    lam = ds.speed_parameter
+    # mode 3 a hump unstable over 19.5 < lambda < 25 from phi = 6 deg on; mode 2 unstable only at 40
+    hump = xr_where((lam > 19.4) & (lam < 25), 0.01, -0.01)
+    d = ds.delta.copy()
+    tip = d.sel(configuration="tip store")
+    tip.loc[dict(mode=2)] = xr_where(lam > 40, 0.01, -0.01).values
+    for phi in tip.ply_angle.values:
+        tip.loc[dict(ply_angle=phi, mode=3)] = hump.values if phi >= 6 else -0.01
+    d.loc[dict(configuration="tip store")] = tip
+    ds["delta"] = d
+    assert decide("hump_switch", with_(data, "fig10_hump", ds)) == "reproduced"
+
+
+def xr_where(cond, a, b):
+    return cond.copy(data=np.where(cond, a, b))
+
+
+def test_claims_json_command():
+    res = subprocess.run([sys.executable, "-m", "wingaero", "claims", "--json"], capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)
+    assert {"claim", "figure", "criterion", "number", "verdict"} <= set(rows[0])
+    assert {r["verdict"] for r in rows} <= set(VERDICTS)
