@@ -12,7 +12,8 @@ import numpy as np
 from wingaero.flutter import FlutterSystem
 from wingaero.galerkin import Discretization
 from wingaero.paper import load_paper_case
-from wingaero.studies import LAMBDA_MAX, ply_angles, _flutter, parallel_map, goland_wing
+from wingaero.convergence import certified_analysis
+from wingaero.studies import ply_angles, _flutter, parallel_map, goland_wing
 from wingaero.aerodynamics import Flow
 
 
@@ -43,9 +44,15 @@ def main():
           f"Python {platform.python_version()}, numpy {np.__version__}")
     flutter_point_cost("Goland, 8 terms", FlutterSystem(goland_wing(), Flow(), Discretization(8)), 400.0)
     case = load_paper_case()
-    vmax = LAMBDA_MAX * case.semichord * case.omega_h
-    flutter_point_cost("paper wing phi=30, 6 terms, shear",
-                       FlutterSystem(case.wing(30.0), case.flow, case.discretization), vmax)
+    vmax = case.max_speed
+    flutter_point_cost("paper wing phi=30, 8 terms, shear",
+                       FlutterSystem(case.wing(30.0), case.flow, Discretization(8)), vmax)
+    for conf in ("clean", "tip store", "wing and tip stores"):
+        wing = case.wing(30.0, 0.0, conf)
+        r = certified_analysis(wing, case.flow, vmax, ("flutter",), pk_check=False)
+        t = best(lambda: certified_analysis(wing, case.flow, vmax, ("flutter",), pk_check=False), 3)
+        print(f"certified flutter point (paper wing phi=30, {conf}): {1e3 * t:.1f} ms, {r.discretization.terms} terms, "
+              f"estimated error {r.worst:.1e}")
 
     print("cost against Galerkin terms (paper wing, phi = 30, shear):")
     for n in (4, 6, 8, 12, 16):
@@ -53,11 +60,11 @@ def main():
         print(f"  terms {n:2d}: reduced size {s.K.shape[0]:2d}, flutter point {1e3 * best(lambda: s.flutter(vmax), 3):.1f} ms")
 
     angles = ply_angles(False)
-    grid = [(case, p, 0.0, "clean", True, vmax) for p in angles]
+    grid = [(case, p, 0.0, "clean", True) for p in angles]
     t = time.perf_counter()
     parallel_map(_flutter, grid, 1)
-    print(f"181-ply-angle flutter sweep, 1 process: {time.perf_counter() - t:.1f} s")
-    big = [(case, p, s, "clean", True, vmax) for p in angles for s in (0.0, 15.0, 30.0, 45.0)]
+    print(f"181-ply-angle certified flutter sweep, 1 process: {time.perf_counter() - t:.1f} s")
+    big = [(case, p, s, "clean", True) for p in angles for s in (0.0, 15.0, 30.0, 45.0)]
     times = {}
     for jobs in (1, 2):
         t = time.perf_counter()

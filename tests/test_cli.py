@@ -126,3 +126,18 @@ def test_missing_section_is_named(tmp_path):
     case.write_text("[geometry]\nsemispan = 1.0\nchord = 0.2\n")
     res = run("analyze", str(case))
     assert res.returncode == 2 and "section" in res.stderr
+
+
+PLATE = (ROOT / "data" / "cases" / "graphite-epoxy-plate.toml").read_text()
+
+
+def test_a_wandering_divergence_root_is_never_printed(tmp_path):
+    """Wash-out fibres (-30 deg): the shear model's discrete divergence root moves with the terms
+    (6e3 m/s at 4 terms, 7e4 at 24); even with the search limit at 1e5 m/s it is reported as none."""
+    case = tmp_path / "washout.toml"
+    case.write_text(PLATE.replace("angle = 30.0", "angle = -30.0").replace("max_speed = 1000.0", "max_speed = 100000.0"))
+    res = run("analyze", str(case), "--json")
+    out = json.loads(res.stdout)
+    assert out["divergence_speed_m_s"] is None and out["divergence_dynamic_pressure_pa"] is None
+    assert "moves with the discretization" in res.stderr
+    assert out["flutter_speed_m_s"] == pytest.approx(195.17, rel=1e-4)

@@ -9,7 +9,7 @@ the coarser result's. The paper's single polynomial converges only algebraically
 with a store away from the tip; there the estimate is honest about the coarse result
 but can understate the error of the fine one (book, "Numerical checks").
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import warnings
 
 import numpy as np
@@ -70,39 +70,47 @@ def relative_change(a, b):
     return float(out[0]) if scalar else out
 
 
+#: results not compared between discretizations: the p-k point is a consistency check of the k-method
+#: one on the same matrices; that it is found (or not) says nothing about the discretization
+UNCHECKED = ("flutter_speed_pk_m_s",)
+
+
 def _changes(coarse, fine):
-    return {k: relative_change(coarse[k], fine[k]) for k in fine}
+    return {k: relative_change(coarse[k], fine[k]) for k in fine if k not in UNCHECKED}
 
 
 def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=False, max_terms=MAX_TERMS):
-    """Values of ``compute(discretization) -> (dict, unknowns)`` with their error estimates.
+    """Values of ``compute(discretization, state) -> (dict, unknowns, state)`` with their error estimates.
 
-    ``fixed``: the values of ``discretization`` itself, their error estimated against
-    ``STEP`` more terms. Otherwise: refine from ``discretization`` (default
-    ``START_TERMS`` terms, element layout) in steps of ``STEP`` terms until two
-    successive results agree within ``tolerance``, and return the finer; if
-    ``max_terms`` is reached first, the finest with ``converged = False``.
+    ``state`` is what a computation may pass to the next, finer one (None for the
+    first), e.g. a flutter point to start from. ``fixed``: the values of
+    ``discretization`` itself, their error estimated against ``STEP`` more terms.
+    Otherwise: refine from ``discretization`` (default ``START_TERMS`` terms, element
+    layout) in steps of ``STEP`` terms until two successive results agree within
+    ``tolerance``, and return the finer; if ``max_terms`` is reached first, the finest
+    with ``converged = False``.
     """
     disc = discretization or Discretization(START_TERMS)
-    values, unknowns = compute(disc)
+    values, unknowns, state = compute(disc, None)
     while True:
         finer = disc.with_terms(min(disc.terms + STEP, 40))
-        finer_values, finer_unknowns = compute(finer)
+        finer_values, finer_unknowns, finer_state = compute(finer, state)
         error = _changes(values, finer_values)
         ok = all(np.all(np.asarray(e) <= tolerance) for e in error.values())
         if fixed:
             return Certified(values, error, disc, tolerance, ok, unknowns)
         if ok or finer.terms + STEP > max_terms:
             return Certified(finer_values, error, finer, tolerance, ok, finer_unknowns)
-        disc, values, unknowns = finer, finer_values, finer_unknowns
+        disc, values, unknowns, state = finer, finer_values, finer_unknowns, finer_state
 
 
-def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, pk_check=True):
+def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, pk_check=True, near=None):
     """Natural frequencies, divergence and flutter of one wing at one discretization.
 
     Returns the dict of results (SI, free-stream speeds; None where a result does not
-    exist below ``max_speed``) and the number of unknowns. A divergence root above
-    ``max_speed`` is reported as none, like flutter.
+    exist below ``max_speed``), the number of unknowns, and the flutter point. A
+    divergence root above ``max_speed`` is reported as none, like flutter. ``near``: the
+    flutter point of a nearby discretization, refined locally instead of searched for.
     """
     system = FlutterSystem(wing, flow, discretization)
     out = {}
@@ -113,26 +121,47 @@ def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count
         speed = divergence_speed(q, flow.density, wing.sweep_rad)
         out["divergence_speed_m_s"] = speed if speed is not None and speed <= max_speed else None
         out["divergence_dynamic_pressure_pa"] = q if out["divergence_speed_m_s"] is not None else None
+    r = None
     if "flutter" in quantities:
-        r = system.flutter(max_speed, pk_check=pk_check)
+        if near is not None and near.speed is not None:
+            r = system.flutter_near(near, max_speed, pk_check)
+        if r is None:
+            r = system.flutter(max_speed, pk_check=pk_check)
         out.update(flutter_speed_m_s=r.speed, flutter_frequency_hz=r.frequency,
                    flutter_reduced_frequency=r.reduced_frequency, flutter_mode=r.mode,
                    flutter_speed_pk_m_s=r.pk_speed)
-    return out, system.model.ndof
+    return out, system.model.ndof, r
 
 
 def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, discretization=None,
                        tolerance=DEFAULT_TOLERANCE, fixed=False, pk_check=True, warn=True):
-    """:func:`analysis` refined until certified to ``tolerance`` (see :func:`certify`)."""
-    def compute(disc):
-        return analysis(wing, flow, disc, max_speed, quantities, count, pk_check)
+    """:func:`analysis` refined until certified to ``tolerance`` (see :func:`certify`).
+
+    A divergence root that still moves by more than the tolerance at the finest
+    discretization is not a result: it is reported as none (with a warning when
+    ``warn``). Such roots are the discrete trace of eigenvalues that accumulate at
+    infinite pressure (book, "Fig. 2"); a real divergence converges like every other root.
+    """
+    def compute(disc, near):
+        return analysis(wing, flow, disc, max_speed, quantities, count, pk_check, near)
 
     result = certify(compute, discretization, tolerance, fixed)
-    if warn and not result.converged:
+    messages = []
+    if not result.converged:
         worst = max(result.error, key=lambda k: float(np.max(result.error[k], initial=0.0)))
-        warnings.warn(f"solution.tolerance: not reached at {result.discretization.terms} terms "
-                      f"(estimated relative error {result.worst:.1e} of {worst}, asked {tolerance:.0e})",
-                      RuntimeWarning, stacklevel=2)
+        messages.append(f"solution.tolerance: not reached at {result.discretization.terms} terms "
+                        f"(estimated relative error {result.worst:.1e} of {worst}, asked {tolerance:.0e})")
+    if "divergence" in quantities and result.error["divergence_speed_m_s"] > tolerance:
+        v = result.values["divergence_speed_m_s"]
+        if v is not None:
+            messages.append(f"divergence: the root at {v:.4g} m/s moves with the discretization (estimated "
+                            f"relative error {result.error['divergence_speed_m_s']:.1e}); reported as none")
+        values = {**result.values, "divergence_speed_m_s": None, "divergence_dynamic_pressure_pa": None}
+        error = {**result.error, "divergence_speed_m_s": np.inf, "divergence_dynamic_pressure_pa": np.inf}
+        result = replace(result, values=values, error=error)
+    if warn:
+        for m in messages:
+            warnings.warn(m, RuntimeWarning, stacklevel=2)
     return result
 
 
@@ -145,10 +174,10 @@ def certified_pk_sweep(wing, flow, speeds, tolerance=DEFAULT_TOLERANCE, branches
     """
     terms = START_TERMS
     system = FlutterSystem(wing, flow, Discretization(terms))
-    p = system.pk_sweep(speeds)[:, :branches]
+    p = system.pk_sweep(speeds, branches)
     while True:
         finer = FlutterSystem(wing, flow, Discretization(terms + STEP))
-        q = finer.pk_sweep(speeds)[:, :branches]
+        q = finer.pk_sweep(speeds, branches)
         error = float(np.max(np.abs(q - p)) / finer.omega_vacuum[0])
         if error <= tolerance or terms + 2 * STEP > MAX_TERMS:
             return finer, q, error, error <= tolerance

@@ -210,6 +210,31 @@ class FlutterSystem:
         return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed,
                             pk[0], pk[1], evaluations)
 
+    def flutter_near(self, guess, max_speed=1000.0, pk_check=True):
+        """The flutter point of ``guess`` (a nearby discretization's :class:`FlutterPoint`), found locally.
+
+        The branch whose eigenvalue at the guessed reduced frequency is closest to the
+        neutral one, 1 / omega_F^2, is followed by its shape while Brent's method finds
+        g = 0 in a bracket widening from 0.1 % to 5 % of k. The global search decided
+        which branch and which crossing are critical; a discretization that changes the
+        result by less than the tolerance cannot reorder them except at a tie within
+        that tolerance. Returns None when no root is bracketed (the caller then searches).
+        """
+        k0, w0 = guess.reduced_frequency, guess.angular_frequency
+        mu, vec = self.k_eigen(np.array(k0))
+        ref = vec[:, np.argmin(np.abs(mu - 1 / w0**2))]
+        evaluations = 1
+        for width in (1e-3, 1e-2, 5e-2):
+            kf, wf, v, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
+            evaluations += n
+            if kf is not None:
+                vf = wf * self.b / (kf * self.cos)
+                if vf > max_speed:
+                    return None
+                pk = self.pk_flutter(vf, wf, v) if pk_check else (None, None)
+                return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, pk[0], pk[1], evaluations)
+        return None
+
     def _hump(self, k_lo, k_hi, ref):
         """Maximise g between two grid points; return the k where it is positive, if any."""
         count = [0]
@@ -268,11 +293,12 @@ class FlutterSystem:
                 break
         return p_sel, ref
 
-    def pk_sweep(self, speeds):
-        """p-k branches on an increasing speed grid: p (speed, mode) and shapes."""
-        omega = self.omega_vacuum[: self.n_modes].copy()
-        ref = self.vacuum_shapes[:, : self.n_modes].astype(complex)
-        out = np.empty((len(speeds), self.n_modes), dtype=complex)
+    def pk_sweep(self, speeds, branches=None):
+        """p-k roots of the lowest ``branches`` (default: the tracked ones) on an increasing speed grid: p (speed, mode)."""
+        n = self.n_modes if branches is None else min(branches, self.n_modes)
+        omega = self.omega_vacuum[:n].copy()
+        ref = self.vacuum_shapes[:, :n].astype(complex)
+        out = np.empty((len(speeds), n), dtype=complex)
         for j, V in enumerate(speeds):
             p, ref = self.pk_track(V, omega, ref)
             out[j] = p
@@ -287,12 +313,14 @@ class FlutterSystem:
         ref = vec[:, None]
 
         def damping(V):
+            if not (np.isfinite(V) and abs(V / speed - 1) < 0.5):  # a secant step far off: no neutral point here
+                raise RuntimeError("p-k left the neighbourhood of the k-method point")
             p, _ = self.pk_track(V, [omega], ref)
             return 2 * p[0].real / p[0].imag
 
         try:
             V = scipy.optimize.newton(damping, speed, x1=speed * (1 + 1e-4), tol=1e-10 * speed, maxiter=30)
-        except RuntimeError:
+        except (RuntimeError, np.linalg.LinAlgError):
             return None, None
         if not abs(V / speed - 1) < 0.02:
             return None, None

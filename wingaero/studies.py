@@ -426,9 +426,9 @@ def tip_weight(fast=False, jobs=None):
                                            "flutter frequency, Galerkin"),
          "flutter_mode": _var(("mass_ratio", "cg_offset"), stack(mass_out, "mode", ms).astype(np.int16), "1",
                               "critical branch, by in-vacuo frequency"),
-         "exact_flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, "exact_speed", ms), "m s-1", "flutter speed, exact"),
+         "exact_flutter_speed": _var(("mass_ratio", "cg_offset"), stack(mass_out, "exact_speed", ms), "m s-1", "flutter speed, exact", comment="NaN: no flutter below the search limit"),
          "exact_flutter_angular_frequency": _var(("mass_ratio", "cg_offset"), stack(mass_out, "exact_flutter_omega", ms), "rad s-1",
-                                                 "flutter frequency, exact"),
+                                                 "flutter frequency, exact", comment="NaN: no flutter below the search limit"),
          "convergence_flutter_speed": _var(("terms", "cg_offset"), stack(conv_out, "speed", cs), "m s-1",
                                            "flutter speed vs terms, tip mass 10 % of the wing"),
          "convergence_flutter_angular_frequency": _var(("terms", "cg_offset"), stack(conv_out, "flutter_omega", cs), "rad s-1",
@@ -444,10 +444,78 @@ def tip_weight(fast=False, jobs=None):
                     {"wing": "Goland", "tip_radius_of_gyration_chords": TIP_GYRATION, "density": 1.225})
 
 
+#: interior-store validation: a coupled beam (Goland's with K = 0.3 sqrt(EI GJ)) and the shear-deformable
+#: plate-beam (l = 3 m, c = 1 m, t = 3 cm, fibres at 30 deg), one store of 30 % of the wing mass
+INTERIOR_SECTIONS = ("beam, K = 0.3 sqrt(EI GJ)", "plate-beam, 30 deg, R = 81")
+
+
+def _interior_wing(section, position):
+    from .materials import GRAPHITE_EPOXY, Ply
+    from .section import LaminateSection
+    if section == INTERIOR_SECTIONS[0]:
+        wing = goland_wing(coupling_stiffness=0.3 * np.sqrt(GOLAND["bending_stiffness"] * GOLAND["torsional_stiffness"]))
+        store = Store(position, 0.3 * wing.mass, 0.1, 0.2 * wing.chord)
+    else:
+        wing = Wing(3.0, 1.0, LaminateSection((Ply(GRAPHITE_EPOXY, 30.0, 0.03),)), warping="restrained")
+        store = Store(position, 0.3 * wing.mass, -0.4, 0.25 * wing.chord)
+    return wing.with_(stores=(store,))
+
+
+def _interior_point(args):
+    section, position = args
+    wing = _interior_wing(section, position)
+    limit = 500.0 if section == INTERIOR_SECTIONS[0] else 1000.0
+    r = certified_analysis(wing, Flow(), limit, ("frequencies", "flutter"), 4, pk_check=False, warn=False)
+    paper, _, _ = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4,
+                           pk_check=False)
+    v = r.values
+    omega = 2 * np.pi * v["natural_frequencies_hz"]
+    speed = v["flutter_speed_m_s"]
+    w_f = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
+    ex_f = ExactWing(wing).flutter(speed, w_f) if speed else (np.nan, np.nan)
+    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(4, 1.1 * omega[3], 400)
+    return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": w_f,
+            "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
+            "paper_omega": 2 * np.pi * paper["natural_frequencies_hz"], "paper_speed": paper["flutter_speed_m_s"] or np.nan,
+            "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
+
+
+def interior_stores(fast=False, jobs=None):
+    """Stores inside the span: certified Galerkin (elements) and the paper's single polynomial against the exact solution."""
+    positions = np.array([0.25, 0.75] if fast else [0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9])
+    grid = [(sec, x) for sec in INTERIOR_SECTIONS for x in positions]
+    out = parallel_map(_interior_point, grid, jobs, "interior stores")
+    shape = (len(INTERIOR_SECTIONS), positions.size)
+    dims, dm = ("section", "position"), ("section", "position", "mode")
+    ds = xr.Dataset(
+        {"angular_frequency": _var(dm, _collect(out, "omega", shape + (4,)), "rad s-1",
+                                   "natural circular frequency, Galerkin (elements, certified)"),
+         "exact_angular_frequency": _var(dm, _collect(out, "exact_omega", shape + (4,)), "rad s-1",
+                                         "natural circular frequency, exact"),
+         "paper_method_angular_frequency": _var(dm, _collect(out, "paper_omega", shape + (4,)), "rad s-1",
+                                                "natural circular frequency, single polynomial, 6 terms"),
+         "flutter_speed": _var(dims, _collect(out, "speed", shape), "m s-1", "flutter speed, Galerkin (certified)", comment="NaN: no flutter below the search limit"),
+         "exact_flutter_speed": _var(dims, _collect(out, "exact_speed", shape), "m s-1", "flutter speed, exact", comment="NaN: no flutter below the search limit"),
+         "paper_method_flutter_speed": _var(dims, _collect(out, "paper_speed", shape), "m s-1",
+                                            "flutter speed, single polynomial, 6 terms", comment="NaN: no flutter below the search limit"),
+         "flutter_angular_frequency": _var(dims, _collect(out, "flutter_omega", shape), "rad s-1",
+                                           "flutter frequency, Galerkin (certified)", comment="NaN: no flutter below the search limit"),
+         "exact_flutter_angular_frequency": _var(dims, _collect(out, "exact_flutter_omega", shape), "rad s-1",
+                                                 "flutter frequency, exact", comment="NaN: no flutter below the search limit"),
+         "terms": _var(dims, _collect(out, "terms", shape, np.int16), "1", "terms per field per element used")},
+        coords={"section": _coord("section", list(INTERIOR_SECTIONS), "1", "wing section"),
+                "position": _coord("position", positions, "1", "store station eta = x2 / l"),
+                "mode": _coord("mode", [1, 2, 3, 4], "1", "mode number")})
+    ds.attrs.update(_certification(out, DEFAULT_TOLERANCE))
+    return finalize(ds, "Stores inside the span: Galerkin against the exact solution",
+                    {"store_mass_ratio": 0.3, "density": 1.225, "sections": list(INTERIOR_SECTIONS)})
+
+
 STUDIES = {
     "goland_vg": goland_vg,
     "goland_convergence": goland_convergence,
     "tip_weight": tip_weight,
+    "interior_stores": interior_stores,
     "fig02_divergence": fig02_divergence,
     "fig03_warping": fig03_warping,
     "fig04_05_store_frequencies": fig04_05_store_frequencies,
@@ -493,7 +561,7 @@ STORE_CHECK = {"phi": 20.0, "sweep": 0.0, "configuration": "wing and tip stores"
 def _store_convergence(args):
     case, elements, n = args
     wing = case.wing(STORE_CHECK["phi"], STORE_CHECK["sweep"], STORE_CHECK["configuration"])
-    out, unknowns = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
+    out, unknowns, _ = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
                              ("frequencies", "flutter"), 3, pk_check=False)
     return {"omega": 2 * np.pi * out["natural_frequencies_hz"], "speed": out["flutter_speed_m_s"] or np.nan,
             "unknowns": unknowns}
