@@ -141,3 +141,20 @@ def test_a_wandering_divergence_root_is_never_printed(tmp_path):
     assert out["divergence_speed_m_s"] is None and out["divergence_dynamic_pressure_pa"] is None
     assert "moves with the discretization" in res.stderr
     assert out["flutter_speed_m_s"] == pytest.approx(195.17, rel=1e-4)
+
+
+@pytest.mark.parametrize("kind", ["directory", "empty", "not utf-8", "huge", "missing"])
+def test_every_path_problem_exits_2_with_one_line(tmp_path, kind):
+    path = tmp_path / "case.toml"
+    if kind == "directory":
+        path.mkdir()
+    elif kind == "empty":
+        path.write_text("  \n")
+    elif kind == "not utf-8":
+        path.write_bytes(b"title = \"\xff\xfe\"\n")
+    elif kind == "huge":
+        path.write_text("# padding\n" * 200_000)
+    res = run("analyze", str(path))
+    assert res.returncode == 2 and res.stdout == ""
+    assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+    assert str(path) in res.stderr

@@ -183,14 +183,32 @@ def parse_case(data):
         raise CaseError(f"case file: wrong value type ({err})") from None
 
 
+#: largest case file read [bytes]: a case is a few kilobytes; anything near this is not one
+MAX_CASE_BYTES = 1 << 20
+
+
 def load_case(path):
-    """Read and validate a TOML case file."""
+    """Read and validate a TOML case file; every problem with the file is a one-line :class:`CaseError`."""
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            raw = fh.read(MAX_CASE_BYTES + 1)
     except FileNotFoundError:
         raise CaseError(f"{path}: no such file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+    except IsADirectoryError:
+        raise CaseError(f"{path}: is a directory, not a case file") from None
+    except PermissionError:
+        raise CaseError(f"{path}: not readable (permission denied)") from None
+    except OSError as err:
+        raise CaseError(f"{path}: cannot be read ({err.strerror or err})") from None
+    if len(raw) > MAX_CASE_BYTES:
+        raise CaseError(f"{path}: larger than {MAX_CASE_BYTES >> 20} MiB, not a case file")
+    if not raw.strip():
+        raise CaseError(f"{path}: empty file")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise CaseError(f"{path}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as err:
         raise CaseError(f"{path}: not valid TOML ({err})") from None
     return parse_case(data)
 

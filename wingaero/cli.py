@@ -65,12 +65,12 @@ def main(argv=None):
                 res = analyze(load_case(args.case))
             for message in dict.fromkeys(str(w.message).splitlines()[0] for w in caught):
                 print(f"wingaero: warning: {message}", file=sys.stderr)
-        except CaseError as err:
-            print(f"wingaero: {err}", file=sys.stderr)
-            return 2
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as err:
+        except (np.linalg.LinAlgError, FloatingPointError) as err:
             # values each in range but together beyond double precision (e.g. 1e-9 m chord, 1e16 N m^2)
             print(f"wingaero: {args.case}: the case cannot be solved in double precision ({err})", file=sys.stderr)
+            return 2
+        except ValueError as err:  # CaseError, or a solver's refusal that names the key (solution.terms, ...)
+            print(f"wingaero: {err}", file=sys.stderr)
             return 2
         print(json.dumps(res, allow_nan=False) if args.json else _summary(res))
         return 0

@@ -42,6 +42,7 @@ class Certified:
     tolerance: float
     converged: bool
     unknowns: int
+    state: object = None  # what the computation of the returned values passed on (e.g. its flutter point)
 
     @property
     def worst(self):
@@ -98,9 +99,9 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
         error = _changes(values, finer_values)
         ok = all(np.all(np.asarray(e) <= tolerance) for e in error.values())
         if fixed:
-            return Certified(values, error, disc, tolerance, ok, unknowns)
+            return Certified(values, error, disc, tolerance, ok, unknowns, state)
         if ok or finer.terms + STEP > max_terms:
-            return Certified(finer_values, error, finer, tolerance, ok, finer_unknowns)
+            return Certified(finer_values, error, finer, tolerance, ok, finer_unknowns, finer_state)
         disc, values, unknowns, state = finer, finer_values, finer_unknowns, finer_state
 
 
@@ -108,9 +109,10 @@ def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count
     """Natural frequencies, divergence and flutter of one wing at one discretization.
 
     Returns the dict of results (SI, free-stream speeds; None where a result does not
-    exist below ``max_speed``), the number of unknowns, and the flutter point. A
+    exist below ``max_speed``), the number of unknowns, and (system, flutter point). A
     divergence root above ``max_speed`` is reported as none, like flutter. ``near``: the
-    flutter point of a nearby discretization, refined locally instead of searched for.
+    (system, flutter point) of a nearby discretization, whose point is refined locally
+    instead of searched for. ``pk_check`` adds the p-k point (a consistency check).
     """
     system = FlutterSystem(wing, flow, discretization)
     out = {}
@@ -123,14 +125,23 @@ def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count
         out["divergence_dynamic_pressure_pa"] = q if out["divergence_speed_m_s"] is not None else None
     r = None
     if "flutter" in quantities:
-        if near is not None and near.speed is not None:
-            r = system.flutter_near(near, max_speed, pk_check)
+        if near is not None and near[1].speed is not None:
+            r = system.flutter_near(near[1], max_speed, pk_check=False)
         if r is None:
-            r = system.flutter(max_speed, pk_check=pk_check)
+            r = system.flutter(max_speed, pk_check=False)
         out.update(flutter_speed_m_s=r.speed, flutter_frequency_hz=r.frequency,
-                   flutter_reduced_frequency=r.reduced_frequency, flutter_mode=r.mode,
-                   flutter_speed_pk_m_s=r.pk_speed)
-    return out, system.model.ndof, r
+                   flutter_reduced_frequency=r.reduced_frequency, flutter_mode=r.mode)
+        if pk_check:
+            out["flutter_speed_pk_m_s"] = _pk_speed(system, r)
+    return out, system.model.ndof, (system, r)
+
+
+def _pk_speed(system, point):
+    if point.speed is None:
+        return None
+    mu, vec = system.k_eigen(np.array(point.reduced_frequency))
+    shape = vec[:, np.argmin(np.abs(mu - 1 / point.angular_frequency**2))]
+    return system.pk_flutter(point.speed, point.angular_frequency, shape)[0]
 
 
 def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, discretization=None,
@@ -139,19 +150,21 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
 
     A divergence root that still moves by more than the tolerance at the finest
     discretization is not a result: it is reported as none (with a warning when
-    ``warn``). Such roots are the discrete trace of eigenvalues that accumulate at
+    ``warn``); with ``fixed`` terms it is reported with its estimated error. Such roots are the discrete trace of eigenvalues that accumulate at
     infinite pressure (book, "Fig. 2"); a real divergence converges like every other root.
     """
     def compute(disc, near):
-        return analysis(wing, flow, disc, max_speed, quantities, count, pk_check, near)
+        return analysis(wing, flow, disc, max_speed, quantities, count, False, near)
 
     result = certify(compute, discretization, tolerance, fixed)
+    if pk_check and "flutter" in quantities:  # once, on the discretization reported
+        result = replace(result, values={**result.values, "flutter_speed_pk_m_s": _pk_speed(*result.state)})
     messages = []
     if not result.converged:
         worst = max(result.error, key=lambda k: float(np.max(result.error[k], initial=0.0)))
         messages.append(f"solution.tolerance: not reached at {result.discretization.terms} terms "
                         f"(estimated relative error {result.worst:.1e} of {worst}, asked {tolerance:.0e})")
-    if "divergence" in quantities and result.error["divergence_speed_m_s"] > tolerance:
+    if not fixed and "divergence" in quantities and result.error["divergence_speed_m_s"] > tolerance:
         v = result.values["divergence_speed_m_s"]
         if v is not None:
             messages.append(f"divergence: the root at {v:.4g} m/s moves with the discretization (estimated "
@@ -172,7 +185,10 @@ def certified_pk_sweep(wing, flow, speeds, tolerance=DEFAULT_TOLERANCE, branches
     of any root between two discretizations, over the lowest in-vacuo frequency.
     Returns the finer system, its roots, the error estimate and whether it met ``tolerance``.
     """
-    terms = START_TERMS
+    # the in-vacuo frequencies of the branches converge first and cost one eigen-solve a level:
+    # the sweeps start where they are certified, rather than repeating every level below
+    vacuum = certified_analysis(wing, flow, 1.0, ("frequencies",), branches, tolerance=tolerance, warn=False)
+    terms = max(START_TERMS, vacuum.discretization.terms - STEP)
     system = FlutterSystem(wing, flow, Discretization(terms))
     p = system.pk_sweep(speeds, branches)
     while True:

@@ -300,6 +300,10 @@ class FlutterSystem:
         ref = self.vacuum_shapes[:, :n].astype(complex)
         out = np.empty((len(speeds), n), dtype=complex)
         for j, V in enumerate(speeds):
+            if j >= 2:  # start from the straight line through the last two roots: fewer iterations
+                t = (V - speeds[j - 1]) / (speeds[j - 1] - speeds[j - 2])
+                guess = out[j - 1].imag + t * (out[j - 1].imag - out[j - 2].imag)
+                omega = np.where(guess > 0, guess, out[j - 1].imag)
             p, ref = self.pk_track(V, omega, ref)
             out[j] = p
             omega = p.imag

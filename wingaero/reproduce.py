@@ -42,7 +42,8 @@ def run(args):
     if args.jobs is not None and args.jobs < 1:
         print("wingaero: --jobs: must be >= 1", file=sys.stderr)
         return 2
-    directory = datasets.data_dir()
+    # coarse grids never replace the committed full-resolution files: they go to a folder of their own
+    directory = datasets.data_dir() / "fast" if args.fast else datasets.data_dir()
     if args.dask:
         from distributed import Client, LocalCluster
         cluster = LocalCluster(n_workers=args.jobs or 2, threads_per_worker=1) if args.dask == "local" else args.dask
@@ -62,6 +63,7 @@ def run(args):
             change = f"{max(worst.values(), default=0.0):.2e}"
         rows.append((name, f"{seconds:.1f}", change))
         print(f"{name}: {seconds:.1f} s", file=sys.stderr)
+    print(f"datasets written to {directory}", file=sys.stderr)
     width = max(len(r[0]) for r in rows)
     print(f"{'dataset':<{width}}  seconds  largest relative change")
     for name, seconds, change in rows:
@@ -71,7 +73,8 @@ def run(args):
 
 def add_parser(sub):
     p = sub.add_parser("reproduce", help="regenerate every dataset in data/ (or $WINGAERO_DATA)")
-    p.add_argument("--fast", action="store_true", help="coarse grids (a subset of the full ones)")
+    p.add_argument("--fast", action="store_true",
+                   help="coarse grids (a subset of the full ones), written to the data directory's fast/ folder")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--only", action="append", metavar="NAME", help="only this dataset (repeatable)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a dask scheduler ('local': a LocalCluster)")
