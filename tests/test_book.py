@@ -19,11 +19,12 @@ from wingaero.studies import STUDIES
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Every fast-grid coordinate lies on the full grid and the solvers converge roots to
-# 1e-10, so a fast run reproduces the committed values up to round-off and BLAS
-# differences between machines; 1e-6 of each variable's largest magnitude leaves room
-# for those and for p-k iterations converged to 1e-10 relative, and still catches any
-# change of the model (which moves results by 1e-4 or more).
+# Every fast-grid coordinate lies on the full grid and each point is computed the same way
+# (certified, roots converged to 1e-10), so a fast run reproduces the committed values up to
+# round-off and BLAS differences between machines. The gate compares element by element
+# (datasets.largest_change: relative, with a floor at 1e-3 of each variable's scale for values
+# crossing zero); 1e-6 leaves room for round-off and still catches a change of one element by
+# 1e-4 (tests/test_datasets.py).
 TOLERANCE = 1e-6
 REQUIRED_ATTRS = ("Conventions", "title", "source", "history", "references", "parameters")
 

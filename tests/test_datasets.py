@@ -48,3 +48,37 @@ def test_largest_change_on_shared_coordinates():
     c = b.copy(deep=True)
     c["x"][0] = np.nan
     assert datasets.largest_change(c, a)["x"] == np.inf
+
+
+def _perturbable(var):
+    """Index of the smallest element above the comparison floor (the hardest to notice), or None."""
+    y = np.asarray(var.values, float)
+    finite = np.isfinite(y)
+    if not finite.any():
+        return None
+    scale = np.nanmax(np.abs(y))
+    candidates = np.flatnonzero(finite.ravel() & (np.abs(y.ravel()) > datasets.FLOOR * scale))
+    if candidates.size == 0:
+        return None
+    return np.unravel_index(candidates[np.argmin(np.abs(y.ravel()[candidates]))], y.shape)
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (datasets.ROOT / "data").glob("*.nc")))
+def test_regression_gate_catches_one_changed_element(name):
+    """Raising one element by 1e-4 (relative) of each committed variable fails the 1e-6 gate of test_book."""
+    committed = datasets.read(name, datasets.ROOT / "data")
+    checked = 0
+    for v, var in committed.data_vars.items():
+        if not np.issubdtype(var.dtype, np.floating):
+            continue
+        index = _perturbable(var)
+        if index is None:
+            continue
+        changed = committed.copy(deep=True)
+        values = changed[v].values
+        values[index] *= 1 + 1e-4
+        changed[v].values = values
+        worst = datasets.largest_change(changed, committed)
+        assert worst[v] > 1e-6, f"{name}.{v}: a 1e-4 change of one element went unnoticed"
+        checked += 1
+    assert checked, f"{name}: no variable checked"

@@ -18,11 +18,15 @@ def goland_system():
 
 
 def test_goland_flutter_matches_exact_solution(goland_system):
-    """Reference README section 1: 136.98 m/s, 70.03 rad/s (exact C(k), continuous beam)."""
+    """Reference README section 1: 136.98 m/s, 70.03 rad/s, k = 0.467 (exact C(k), continuous beam).
+
+    Measured: 2.2e-4 and 1.7e-4 below them (our exact solution agrees with the Galerkin one to
+    1e-10, so this is the rounding of the published inputs); k to the 3 digits given.
+    """
     r = goland_system.flutter(max_speed=400.0)
-    assert r.speed == pytest.approx(136.98, rel=3e-3)
-    assert r.angular_frequency == pytest.approx(70.03, rel=1e-2)
-    assert r.reduced_frequency == pytest.approx(0.467, rel=1e-2)
+    assert r.speed == pytest.approx(136.98, rel=3e-4)
+    assert r.angular_frequency == pytest.approx(70.03, rel=3e-4)
+    assert r.reduced_frequency == pytest.approx(0.467, rel=2e-3)
     assert r.mode == 2
 
 

@@ -73,11 +73,17 @@ def read(name, directory=None):
         return ds.load()
 
 
-def largest_change(new, reference):
-    """Largest relative difference of every numeric variable at the coordinates both datasets share.
+#: below this fraction of a variable's largest magnitude an element is compared absolutely (at that
+#: fraction of the scale): the near-zero values of a damping crossing zero carry no relative digits
+FLOOR = 1e-3
 
-    Relative to the variable's largest magnitude in the reference, so that values
-    near zero (a damping crossing zero) do not inflate it. NaN must match NaN.
+
+def largest_change(new, reference):
+    """Largest elementwise relative difference of every numeric variable at the coordinates both share.
+
+    Each element is compared with its own magnitude, |x - y| / max(|y|, FLOOR * max|y|):
+    relative everywhere except for elements below ``FLOOR`` of the variable's largest
+    magnitude (a damping crossing zero), where the floor takes over. NaN must match NaN.
     """
     shared = {d: np.intersect1d(new[d].values, reference[d].values) for d in new.dims if d in reference.dims}
     a, b = new.sel(shared), reference.sel(shared)
@@ -91,6 +97,8 @@ def largest_change(new, reference):
             continue
         nan_mismatch = np.isnan(x) != np.isnan(y)
         scale = np.nanmax(np.abs(y)) if np.any(np.isfinite(y)) else 1.0
-        diff = np.where(np.isnan(x) | np.isnan(y), 0.0, np.abs(x - y)) / (scale or 1.0)
+        denominator = np.maximum(np.abs(y), FLOOR * (scale or 1.0))
+        with np.errstate(invalid="ignore"):
+            diff = np.where(np.isnan(x) | np.isnan(y), 0.0, np.abs(x - y) / np.where(denominator > 0, denominator, 1.0))
         worst[name] = np.inf if nan_mismatch.any() else float(np.max(diff, initial=0.0))
     return worst

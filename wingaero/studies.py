@@ -11,6 +11,7 @@ from dataclasses import asdict
 import json
 import multiprocessing
 import os
+import signal
 
 import numpy as np
 import xarray as xr
@@ -72,9 +73,16 @@ def parallel_map(func, items, jobs=None, desc=None):
 _POOLS = {}
 
 
+def _ignore_interrupts():
+    """Worker initializer: an interrupt (Ctrl-C, a kernel shutting down) is the parent's to handle;
+    workers ignore it and are shut down cleanly with the pool, without a traceback each."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _pool(jobs):
     if jobs not in _POOLS:
-        _POOLS[jobs] = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+        _POOLS[jobs] = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                           initializer=_ignore_interrupts)
         atexit.register(_POOLS[jobs].shutdown)
     return _POOLS[jobs]
 
