@@ -77,7 +77,7 @@ def test_hump_switch_verdict_reads_the_damping(data):
         tip.loc[dict(ply_angle=phi, mode=3)] = hump.values if phi >= 6 else -0.01
     d.loc[dict(configuration="tip store")] = tip
     ds["delta"] = d
-    assert decide("hump_switch", with_(data, "fig10_hump", ds)) == "reproduced"
+    assert decide("hump_mode_switch", with_(data, "fig10_hump", ds)) == "reproduced"
 
 
 def xr_where(cond, a, b):

@@ -241,7 +241,8 @@ CLAIMS = (
           "Kirchhoff lambda_F above the shear model's at every (phi, Lambda) point where both flutter (reproduced); "
           "at more than half (partly); otherwise not", _kirchhoff_flutter("flutter_speed_parameter", "6")),
     Claim("kirchhoff_overestimates_flutter_frequency", "... and flutter frequencies", "7, Conclusions",
-          "as for the speed, with Omega_F", _kirchhoff_flutter("flutter_frequency_parameter", "7")),
+          "Kirchhoff Omega_F above the shear model's at every (phi, Lambda) point where both flutter (reproduced); "
+          "at more than half (partly); otherwise not", _kirchhoff_flutter("flutter_frequency_parameter", "7")),
     Claim("stores_raise_or_lower_flutter_speed", "Depending on the ply angle, stores decrease or increase the "
           "flutter speed", "8", "straight wing: some (phi, store) points above the clean lambda_F and some below "
           "(reproduced); otherwise not", _stores_up_down),
