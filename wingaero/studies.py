@@ -392,6 +392,19 @@ def goland_convergence(fast=False, jobs=None):
 TIP_GYRATION = 0.2
 
 
+def _with_exact(wing, r):
+    """Galerkin results ``r`` (a :class:`~wingaero.convergence.Certified`) of ``wing`` beside the exact ones."""
+    v = r.values
+    omega = 2 * np.pi * v["natural_frequencies_hz"]
+    speed = v["flutter_speed_m_s"]
+    flutter_omega = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
+    ex_f = ExactWing(wing).flutter(speed, flutter_omega) if speed else (np.nan, np.nan)
+    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(omega.size, 1.2 * omega[-1], 600)
+    return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": flutter_omega,
+            "mode": v["flutter_mode"] or 0, "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
+            "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
+
+
 def _tip_point(args):
     """Galerkin (``n`` terms, or certified when ``n`` is None) and exact results of one tip weight."""
     ratio, eps, n = args
@@ -399,17 +412,8 @@ def _tip_point(args):
     tip = (Store(1.0, ratio * wing.mass, eps, TIP_GYRATION * wing.chord),) if ratio > 0 else ()
     wing = wing.with_(stores=tip)
     disc = None if n is None else Discretization(n)
-    r = certified_analysis(wing, Flow(), 500.0, ("frequencies", "flutter"), 3, disc, fixed=n is not None,
-                           pk_check=False, warn=False)
-    v = r.values
-    omega = 2 * np.pi * v["natural_frequencies_hz"]
-    speed = v["flutter_speed_m_s"]
-    flutter_omega = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
-    ex_f = ExactWing(wing).flutter(speed, flutter_omega) if speed else (np.nan, np.nan)
-    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(3, 1.3 * omega[2], 600)
-    return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": flutter_omega,
-            "mode": v["flutter_mode"] or 0, "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
-            "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
+    return _with_exact(wing, certified_analysis(wing, Flow(), 500.0, ("frequencies", "flutter"), 3, disc,
+                                                fixed=n is not None, pk_check=False, warn=False))
 
 
 def tip_weight(fast=False, jobs=None):
@@ -473,19 +477,12 @@ def _interior_point(args):
     section, position = args
     wing = _interior_wing(section, position)
     limit = 500.0 if section == INTERIOR_SECTIONS[0] else 1000.0
-    r = certified_analysis(wing, Flow(), limit, ("frequencies", "flutter"), 4, pk_check=False, warn=False)
+    out = _with_exact(wing, certified_analysis(wing, Flow(), limit, ("frequencies", "flutter"), 4, pk_check=False,
+                                               warn=False))
     paper, _, _ = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4,
                            pk_check=False)
-    v = r.values
-    omega = 2 * np.pi * v["natural_frequencies_hz"]
-    speed = v["flutter_speed_m_s"]
-    w_f = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
-    ex_f = ExactWing(wing).flutter(speed, w_f) if speed else (np.nan, np.nan)
-    ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(4, 1.1 * omega[3], 400)
-    return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": w_f,
-            "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
-            "paper_omega": 2 * np.pi * paper["natural_frequencies_hz"], "paper_speed": paper["flutter_speed_m_s"] or np.nan,
-            "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
+    return {**out, "paper_omega": 2 * np.pi * paper["natural_frequencies_hz"],
+            "paper_speed": paper["flutter_speed_m_s"] or np.nan}
 
 
 def interior_stores(fast=False, jobs=None):
