@@ -59,7 +59,7 @@ def _share_verdict(share, partly=0.5):
     return "reproduced" if share == 1 else ("partly" if share > partly else "not")
 
 
-def _bands(mask):
+def bands(mask):
     """Runs of consecutive ply angles (on the dataset's grid) where ``mask`` holds: [(first, last), ...]."""
     angles, on = mask.ply_angle.values, np.asarray(mask, bool)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
@@ -153,11 +153,11 @@ def _mode_change(d):
 
 def _tip_mode3_band(d):
     m = ply(d["fig08_09_store_flutter"], "8").flutter_mode.sel(configuration="tip store")
-    bands = _bands(m == 3)
-    if not bands:
+    runs = bands(m == 3)
+    if not runs:
         return "mode 3 never critical with the tip store", "not"
-    text = "mode 3 critical at phi = " + ", ".join(f"{a:g}-{b:g}" for a, b in bands) + " deg"
-    close = len(bands) == 1 and abs(bands[0][0] - 6) <= 3 and abs(bands[0][1] - 20) <= 5
+    text = "mode 3 critical at phi = " + ", ".join(f"{a:g}-{b:g}" for a, b in runs) + " deg"
+    close = len(runs) == 1 and abs(runs[0][0] - 6) <= 3 and abs(runs[0][1] - 20) <= 5
     return text, "reproduced" if close else "partly"
 
 

@@ -105,14 +105,14 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
         disc, values, unknowns, state = finer, finer_values, finer_unknowns, finer_state
 
 
-def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, pk_check=True, near=None):
+def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, near=None):
     """Natural frequencies, divergence and flutter of one wing at one discretization.
 
     Returns the dict of results (SI, free-stream speeds; None where a result does not
     exist below ``max_speed``), the number of unknowns, and (system, flutter point). A
     divergence root above ``max_speed`` is reported as none, like flutter. ``near``: the
     (system, flutter point) of a nearby discretization, whose point is refined locally
-    instead of searched for. ``pk_check`` adds the p-k point (a consistency check).
+    instead of searched for.
     """
     system = FlutterSystem(wing, flow, discretization)
     out = {}
@@ -126,17 +126,16 @@ def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count
     r = None
     if "flutter" in quantities:
         if near is not None and near[1].speed is not None:
-            r = system.flutter_near(near[1], max_speed, pk_check=False)
+            r = system.flutter_near(near[1], max_speed)
         if r is None:
             r = system.flutter(max_speed, pk_check=False)
         out.update(flutter_speed_m_s=r.speed, flutter_frequency_hz=r.frequency,
                    flutter_reduced_frequency=r.reduced_frequency, flutter_mode=r.mode)
-        if pk_check:
-            out["flutter_speed_pk_m_s"] = _pk_speed(system, r)
     return out, system.model.ndof, (system, r)
 
 
 def _pk_speed(system, point):
+    """The p-k flutter speed found from ``point`` on the same matrices (a consistency check), or None."""
     if point.speed is None:
         return None
     mu, vec = system.k_eigen(np.array(point.reduced_frequency))
@@ -154,7 +153,7 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
     infinite pressure (book, "Fig. 2"); a real divergence converges like every other root.
     """
     def compute(disc, near):
-        return analysis(wing, flow, disc, max_speed, quantities, count, False, near)
+        return analysis(wing, flow, disc, max_speed, quantities, count, near)
 
     result = certify(compute, discretization, tolerance, fixed)
     if pk_check and "flutter" in quantities:  # once, on the discretization reported

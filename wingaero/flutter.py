@@ -210,7 +210,7 @@ class FlutterSystem:
         return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed,
                             pk[0], pk[1], evaluations)
 
-    def flutter_near(self, guess, max_speed=1000.0, pk_check=True):
+    def flutter_near(self, guess, max_speed=1000.0):
         """The flutter point of ``guess`` (a nearby discretization's :class:`FlutterPoint`), found locally.
 
         The branch whose eigenvalue at the guessed reduced frequency is closest to the
@@ -231,8 +231,7 @@ class FlutterSystem:
                 vf = wf * self.b / (kf * self.cos)
                 if vf > max_speed:
                     return None
-                pk = self.pk_flutter(vf, wf, v) if pk_check else (None, None)
-                return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, pk[0], pk[1], evaluations)
+                return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations)
         return None
 
     def _hump(self, k_lo, k_hi, ref):

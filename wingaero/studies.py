@@ -479,8 +479,7 @@ def _interior_point(args):
     limit = 500.0 if section == INTERIOR_SECTIONS[0] else 1000.0
     out = _with_exact(wing, certified_analysis(wing, Flow(), limit, ("frequencies", "flutter"), 4, pk_check=False,
                                                warn=False))
-    paper, _, _ = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4,
-                           pk_check=False)
+    paper, _, _ = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4)
     return {**out, "paper_omega": 2 * np.pi * paper["natural_frequencies_hz"],
             "paper_speed": paper["flutter_speed_m_s"] or np.nan}
 
@@ -567,7 +566,7 @@ def _store_convergence(args):
     case, elements, n = args
     wing = case.wing(STORE_CHECK["phi"], STORE_CHECK["sweep"], STORE_CHECK["configuration"])
     out, unknowns, _ = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
-                             ("frequencies", "flutter"), 3, pk_check=False)
+                             ("frequencies", "flutter"), 3)
     return {"omega": 2 * np.pi * out["natural_frequencies_hz"], "speed": out["flutter_speed_m_s"] or np.nan,
             "unknowns": unknowns}
 
