@@ -94,7 +94,8 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
     disc = discretization or Discretization(START_TERMS)
     values, unknowns, state = compute(disc, None)
     while True:
-        finer = disc.with_terms(min(disc.terms + STEP, 40))
+        # at the most terms allowed, the fixed discretization is compared with STEP fewer instead
+        finer = disc.with_terms(disc.terms + STEP if disc.terms + STEP <= 40 else disc.terms - STEP)
         finer_values, finer_unknowns, finer_state = compute(finer, state)
         error = _changes(values, finer_values)
         ok = all(np.all(np.asarray(e) <= tolerance) for e in error.values())
