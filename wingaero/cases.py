@@ -4,8 +4,10 @@ Every problem in a case file raises :class:`CaseError` whose message is one line
 naming the key and what is allowed.
 """
 from dataclasses import dataclass
+from importlib import resources
 import math
 import numbers
+import os
 import tomllib
 
 import numpy as np
@@ -187,13 +189,27 @@ def parse_case(data):
 MAX_CASE_BYTES = 1 << 20
 
 
+#: the packaged example cases, by name (wingaero/examples/NAME.toml, also data/cases/ in a checkout);
+#: paper-wing.toml is not among them: it holds the assumptions of wingaero.paper, not a case
+EXAMPLES = ("goland", "graphite-epoxy-plate")
+
+
+def example(name):
+    """The packaged example case file ``name`` (see :data:`EXAMPLES`)."""
+    if name not in EXAMPLES:
+        raise CaseError(f"{name}: no such case file or example (examples: {', '.join(EXAMPLES)})")
+    return resources.files("wingaero") / "examples" / f"{name}.toml"
+
+
 def load_case(path):
-    """Read and validate a TOML case file; every problem with the file is a one-line :class:`CaseError`."""
+    """Read and validate a TOML case file, or a packaged example by name; a problem is one :class:`CaseError` line."""
+    if str(path) in EXAMPLES and not os.path.exists(path):
+        path = example(str(path))
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_CASE_BYTES + 1)
     except FileNotFoundError:
-        raise CaseError(f"{path}: no such file") from None
+        raise CaseError(f"{path}: no such file (examples by name: {', '.join(EXAMPLES)})") from None
     except IsADirectoryError:
         raise CaseError(f"{path}: is a directory, not a case file") from None
     except PermissionError:

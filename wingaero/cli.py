@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 
-from .cases import CaseError, analyze, load_case
+from .cases import EXAMPLES, CaseError, analyze, load_case
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,8 +41,9 @@ def main(argv=None):
     parser = _Parser(prog="wingaero", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("analyze", help="frequencies, divergence and flutter of a case file")
-    p.add_argument("case", help="TOML case file")
+    p.add_argument("case", nargs="?", help="TOML case file, or the name of a packaged example (see --list)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--list", action="store_true", help="list the packaged example cases")
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .reproduce import add_parser as add_reproduce
@@ -58,6 +59,12 @@ def main(argv=None):
                 print(f"[{r['verdict']}] {'Fig. ' * r['figure'][0].isdigit()}{r['figure']}: {r['claim']}\n    criterion: {r['criterion']}\n"
                       f"    number: {r['number']}")
         return 0
+    if args.command == "analyze" and args.list:
+        for name in EXAMPLES:
+            print(f"{name}: {load_case(name).title}")
+        return 0
+    if args.command == "analyze" and args.case is None:
+        parser.error("analyze: a case file or example name is required (or --list)")
     if args.command == "analyze":
         try:
             with warnings.catch_warnings(record=True) as caught:

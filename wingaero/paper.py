@@ -2,12 +2,12 @@
 
 The paper gives the material and the store data (Table 1) but not the wing's
 geometry nor the air density. Those are assumptions of ours, held in one case
-file, ``data/cases/paper-wing.toml``, read by :func:`load_paper_case`; the book's
+file, ``wingaero/examples/paper-wing.toml`` (also ``data/cases/``), read by :func:`load_paper_case`; the book's
 chapter "Assumptions and sensitivity" justifies them and shows how the results move.
 """
 from dataclasses import dataclass, replace
 from functools import cached_property
-from pathlib import Path
+from importlib import resources
 import tomllib
 
 import numpy as np
@@ -19,7 +19,7 @@ from .section import LaminateSection
 from .checks import require_choice, require_positive
 from .wing import Store, Wing
 
-CASE_FILE = Path(__file__).resolve().parents[1] / "data" / "cases" / "paper-wing.toml"
+CASE_FILE = resources.files("wingaero") / "examples" / "paper-wing.toml"  # package data
 
 #: Store combinations of Figs. 4-5, 8-12 (Table 1: mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
 CONFIGURATIONS = ("clean", "wing store", "tip store", "wing and tip stores")

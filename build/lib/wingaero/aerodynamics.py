@@ -1,0 +1,170 @@
+"""Strip-theory aerodynamics of a swept wing: Theodorsen's function and the load coefficients.
+
+Sign convention (the paper's): h positive up, theta positive nose up, lift up,
+moment about the elastic axis positive nose up, ' = d/dx2 along the swept axis,
+U = V cos(Lambda) normal to it, k = omega b / U, motion ~ exp(i omega t).
+"""
+from dataclasses import dataclass
+import numbers
+
+import numpy as np
+from scipy.special import hankel2
+
+from .checks import require_choice, require_positive, require_range
+
+LOADS = ("L", "M")
+MOTIONS = ("h", "h1", "theta", "theta1")
+
+
+def theodorsen(k, kind="exact"):
+    """Theodorsen's function C(k) = F + iG.
+
+    ``exact``: H1(k) / (H1(k) + i H0(k)) with Hankel functions of the second kind;
+    ``rational``: the paper's Eq. (18). Both return exactly 1 at k = 0 (steady flow).
+    """
+    require_choice("flow.theodorsen", kind, ("exact", "rational"))
+    k = np.asarray(k, dtype=float)
+    if np.any(k < 0) or not np.all(np.isfinite(k)):
+        raise ValueError("reduced frequency k: must be finite and >= 0")
+    kk = np.where(k > 0, k, 1.0)
+    if kind == "exact":
+        H1, H0 = hankel2(1, kk), hankel2(0, kk)
+        C = H1 / (H1 + 1j * H0)
+    else:  # Eq. (18)
+        F = ((0.021573 + 0.210400 * kk + 0.512607 * kk**2 + 0.500502 * kk**3)
+             / (0.021508 + 0.251239 * kk + 1.035378 * kk**2 + kk**3))
+        G = -((0.001995 + 0.327214 * kk + 0.122397 * kk**2 + 0.000146 * kk**3)
+              / (0.089318 + 0.934530 * kk + 2.481481 * kk**2 + kk**3))
+        C = F + 1j * G
+    return np.where(k > 0, C, 1.0 + 0j)
+
+
+@dataclass(frozen=True)
+class Flow:
+    """Free stream and aerodynamic model.
+
+    Parameters
+    ----------
+    density : float  air density rho [kg/m^3]; 0 gives vacuum
+    lift_curve_slope : "2pi" | "finite-span" | float | callable(eta) [1/rad]
+        "finite-span" is a0 = 2 pi AR / (AR + 4 cos Lambda) (Eq. 12)
+    theodorsen : "exact" | "rational"
+    aerodynamic_center : float  chord fraction from the leading edge (0.25)
+    swept_apparent_mass : "downwash" | "substitution"  the M_theta theta' term (book, "Sweep")
+    """
+
+    density: float = 1.225
+    lift_curve_slope: object = "2pi"
+    theodorsen: str = "exact"
+    aerodynamic_center: float = 0.25
+    swept_apparent_mass: str = "downwash"
+
+    def __post_init__(self):
+        require_positive("flow.density", self.density, allow_zero=True, hi=1e4)
+        a0 = self.lift_curve_slope
+        if isinstance(a0, str):
+            require_choice("flow.lift_curve_slope", a0, ("2pi", "finite-span"))
+        elif isinstance(a0, numbers.Real):
+            require_range("flow.lift_curve_slope", a0, 0.0, 4 * np.pi, open_=True)
+        elif not callable(a0):
+            raise ValueError("flow.lift_curve_slope: must be '2pi', 'finite-span', a number or a function of eta")
+        require_choice("flow.theodorsen", self.theodorsen, ("exact", "rational"))
+        require_range("flow.aerodynamic_center", self.aerodynamic_center, 0.0, 1.0)
+        require_choice("flow.swept_apparent_mass", self.swept_apparent_mass, ("downwash", "substitution"))
+
+    def slope(self, wing):
+        """Lift-curve slope a0(eta) [1/rad] as a function of eta."""
+        a0 = self.lift_curve_slope
+        if a0 == "2pi":
+            return lambda eta: np.full_like(np.asarray(eta, float), 2 * np.pi)
+        if a0 == "finite-span":
+            AR = wing.aspect_ratio
+            value = 2 * np.pi * AR / (AR + 4 * np.cos(wing.sweep_rad))
+            return lambda eta: np.full_like(np.asarray(eta, float), value)
+        if callable(a0):
+            return lambda eta: np.asarray(a0(np.asarray(eta, float)), float)
+        return lambda eta: np.full_like(np.asarray(eta, float), float(a0))
+
+
+def section_geometry(wing, flow):
+    """a (elastic axis aft of mid-chord), e (AC to EA) and d (EA to the 3/4-point), in semichords."""
+    x_ea = wing.section.elastic_axis
+    x_ac = flow.aerodynamic_center
+    return 2 * x_ea - 1, 2 * (x_ea - x_ac), 2 * (x_ac + 0.5 - x_ea)
+
+
+def strip_coefficients(k, a, e, d, sweep, C, apparent_mass="downwash"):
+    """Coefficients of the unsteady lift and moment of a swept strip (book, Eq. strip-loads).
+
+        L = pi rho omega^2 b^3 [l_h h/b + l_h' h' + l_t theta + l_t' b theta']
+        M = pi rho omega^2 b^4 [m_h h/b + m_h' h' + m_t theta + m_t' b theta']
+
+    Returned as (noncirculatory, circulatory) arrays of shape k.shape + (2, 4)
+    [load (L, M), motion (h, h', theta, theta')]; the circulatory part is for
+    a0 = 2 pi and scales with a0 / (2 pi). ``a`` is the elastic axis aft of mid-chord,
+    ``e`` the aerodynamic centre to the elastic axis and ``d`` the elastic axis to the
+    collocation point, in semichords; with the quarter-chord AC (e = a + 1/2, d = 1/2 - a)
+    these are Theodorsen's coefficients, and for sweep they agree with Barmby,
+    Cunningham & Garrick (NACA Rep. 1014) as coded by Yates (book, "Derivation").
+    """
+    k = np.asarray(k, dtype=float)
+    C = np.asarray(C)
+    t = np.tan(sweep)
+    nc = np.empty(k.shape + (2, 4), dtype=complex)
+    nc[..., 0, 0] = 1.0
+    nc[..., 0, 1] = -1j * t / k
+    nc[..., 0, 2] = a + 1j / k
+    nc[..., 0, 3] = -1j * a * t / k
+    nc[..., 1, 0] = a
+    nc[..., 1, 1] = -1j * a * t / k
+    nc[..., 1, 2] = 1 / 8 + a**2 - 1j * (0.5 - a) / k
+    nc[..., 1, 3] = -1j * (1 / 8 + a**2) * t / k - 0.5 * t / k**2
+    if apparent_mass == "substitution":  # theta_dot -> theta_dot + V sin(Lambda) theta' everywhere
+        nc[..., 0, 3] += t / k**2
+        nc[..., 1, 3] += a * t / k**2
+    circ = np.empty_like(nc)
+    circ[..., 0, 0] = -2j * C / k
+    circ[..., 0, 1] = -2 * C * t / k**2
+    circ[..., 0, 2] = 2 * C / k**2 + 2j * d * C / k
+    circ[..., 0, 3] = 2 * d * C * t / k**2
+    circ[..., 1, :] = e * circ[..., 0, :]
+    return nc, circ
+
+
+class StripTheory:
+    """Unsteady strip-theory load matrices of a Galerkin model on coordinates q = T a.
+
+    ``matrix(k)`` returns A(k) with generalized aerodynamic force omega^2 A(k) a,
+    so that flutter is K a = omega^2 (M + A(k)) a (Eq. 20). Store aerodynamics
+    are neglected, as in the paper.
+    """
+
+    def __init__(self, model, flow, T=None):
+        wing = model.wing
+        T = np.eye(model.ndof) if T is None else T
+        self.flow = flow
+        self.wing = wing
+        self.geometry = section_geometry(wing, flow)
+        b = wing.semichord
+        slope = flow.slope(wing)
+        # dimensional factor of each (load, motion) entry and its row in the virtual work
+        powers = np.array([[2, 3, 3, 4], [3, 4, 4, 5]])
+        shape = (2, 4, T.shape[1], T.shape[1])
+        self.G_nc = np.empty(shape)
+        self.G_c = np.empty(shape)
+        for i, row in enumerate(("h", "theta")):  # delta W = L delta h + M delta theta
+            for j, col in enumerate(MOTIONS):
+                scale = np.pi * flow.density * b ** powers[i, j]
+                self.G_nc[i, j] = scale * T.T @ model.pair(row, col) @ T
+                self.G_c[i, j] = scale * T.T @ model.pair(row, col, lambda eta: slope(eta) / (2 * np.pi)) @ T
+
+    def coefficients(self, k):
+        C = theodorsen(k, self.flow.theodorsen)
+        a, e, d = self.geometry
+        return strip_coefficients(k, a, e, d, self.wing.sweep_rad, C, self.flow.swept_apparent_mass)
+
+    def matrix(self, k):
+        """A(k), stacked over the shape of ``k`` [kg]."""
+        nc, circ = self.coefficients(k)
+        return (np.einsum("...ij,ijab->...ab", nc, self.G_nc)
+                + np.einsum("...ij,ijab->...ab", circ, self.G_c))

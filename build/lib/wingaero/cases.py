@@ -1,0 +1,275 @@
+"""Case files (TOML, SI units): loading with strict validation, and the standard analysis.
+
+Every problem in a case file raises :class:`CaseError` whose message is one line
+naming the key and what is allowed.
+"""
+from dataclasses import dataclass
+from importlib import resources
+import math
+import numbers
+import os
+import tomllib
+
+import numpy as np
+
+from .aerodynamics import Flow
+from .convergence import DEFAULT_TOLERANCE, START_TERMS, certified_analysis
+from .galerkin import Discretization, element_breaks
+from .materials import GRAPHITE_EPOXY, Material, Ply
+from .section import BeamSection, LaminateSection
+from .wing import Store, Wing
+
+BUILTIN_MATERIALS = {"graphite-epoxy": GRAPHITE_EPOXY}
+
+
+class CaseError(ValueError):
+    """A case file that cannot be analysed; the message names the key."""
+
+
+_TOP = {"title": False, "geometry": True, "section": True, "materials": False, "stores": False,
+        "flow": False, "solution": False}
+_GEOMETRY = {"semispan": True, "chord": True, "sweep": False}
+_BEAM = {"model": True, "bending_stiffness": True, "torsional_stiffness": True,
+         "coupling_stiffness": False, "warping_stiffness": False, "mass_per_length": True,
+         "elastic_axis": True, "center_of_gravity": True, "pitch_inertia": True, "warping": False}
+_LAMINATE = {"model": True, "plies": True, "transverse_shear": False, "warping": False,
+             "chordwise": False, "shear_correction": False}
+_PLY = {"material": True, "angle": True, "thickness": True}
+_MATERIAL = {"E1": True, "E2": True, "G12": True, "G13": True, "G23": False, "nu12": True, "density": True}
+_STORE = {"position": True, "mass": True, "cg_offset": False, "radius_of_gyration": False}
+_FLOW = {"density": False, "lift_curve_slope": False, "theodorsen": False,
+         "aerodynamic_center": False, "swept_apparent_mass": False}
+_SOLUTION = {"terms": False, "basis": False, "elements": False, "tolerance": False, "max_speed": False}
+
+
+def _table(data, where, schema):
+    if not isinstance(data, dict):
+        raise CaseError(f"{where}: must be a table")
+    for key in data:
+        if key not in schema:
+            shown = key if key.isprintable() and key else repr(key)  # keep the message on one line
+            raise CaseError(f"{where + '.' if where else ''}{shown}: unknown key (allowed: {', '.join(schema)})")
+    for key, required in schema.items():
+        if required and key not in data:
+            raise CaseError(f"{where + '.' if where else ''}{key}: required key is missing")
+    return data
+
+
+def _number(value, name):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise CaseError(f"{name}: must be a finite number (got {value!r})")
+    return float(value)
+
+
+def _kwargs(data, where, schema, skip=()):
+    return {k: _number(v, f"{where}.{k}") if not isinstance(v, str) else v
+            for k, v in data.items() if k in schema and k not in skip}
+
+
+def _material(name, materials):
+    if name in materials:
+        data = _table(materials[name], f"materials.{name}", _MATERIAL)
+        kw = {k: _number(v, f"materials.{name}.{k}") for k, v in data.items()}
+        kw.setdefault("G23", kw["G13"])
+        try:
+            return Material(**kw)
+        except ValueError as err:
+            raise CaseError(str(err).replace("material.", f"materials.{name}.")) from None
+    if name in BUILTIN_MATERIALS:
+        return BUILTIN_MATERIALS[name]
+    known = sorted(set(materials) | set(BUILTIN_MATERIALS))
+    raise CaseError(f"section.plies.material: unknown material {name!r} (defined: {', '.join(known)})")
+
+
+def _section(data, materials):
+    model = data.get("model")
+    if model == "beam":
+        _table(data, "section", _BEAM)
+        kw = _kwargs(data, "section", _BEAM, skip=("model", "warping"))
+        return BeamSection(**kw), data.get("warping", "free")
+    if model == "laminate":
+        _table(data, "section", _LAMINATE)
+        plies = data["plies"]
+        if not isinstance(plies, list) or not plies:
+            raise CaseError("section.plies: must be a non-empty array of tables")
+        stack = []
+        for i, ply in enumerate(plies, 1):
+            _table(ply, f"section.plies[{i}]", _PLY)
+            if not isinstance(ply["material"], str):
+                raise CaseError(f"section.plies[{i}].material: must be a material name")
+            try:
+                stack.append(Ply(_material(ply["material"], materials),
+                                 _number(ply["angle"], f"section.plies[{i}].angle"),
+                                 _number(ply["thickness"], f"section.plies[{i}].thickness")))
+            except CaseError:
+                raise
+            except ValueError as err:
+                raise CaseError(str(err).replace("ply.", f"section.plies[{i}].")) from None
+        shear = data.get("transverse_shear", True)
+        if not isinstance(shear, bool):
+            raise CaseError(f"section.transverse_shear: must be true or false (got {shear!r})")
+        extra = {k: data[k] for k in ("chordwise",) if k in data}
+        if "shear_correction" in data:
+            extra["shear_correction"] = _number(data["shear_correction"], "section.shear_correction")
+        return LaminateSection(tuple(stack), shear, **extra), data.get("warping", "free")
+    raise CaseError(f"section.model: must be one of 'beam', 'laminate' (got {model!r})")
+
+
+def _flow(data):
+    kw = dict(_table(data, "flow", _FLOW))
+    for key in ("density", "aerodynamic_center"):
+        if key in kw:
+            kw[key] = _number(kw[key], f"flow.{key}")
+    if "lift_curve_slope" in kw and not isinstance(kw["lift_curve_slope"], str):
+        kw["lift_curve_slope"] = _number(kw["lift_curve_slope"], "flow.lift_curve_slope")
+    return Flow(**kw)
+
+
+@dataclass(frozen=True)
+class Case:
+    """A parsed case file."""
+
+    title: str
+    wing: Wing
+    flow: Flow
+    discretization: Discretization
+    max_speed: float = 1000.0
+    tolerance: float = DEFAULT_TOLERANCE
+    fixed_terms: bool = False  # solution.terms given: that discretization, with its error estimate
+
+
+def parse_case(data):
+    """A :class:`Case` from the dictionary of a TOML document."""
+    try:
+        _table(data, "", _TOP)
+        geometry = _table(data["geometry"], "geometry", _GEOMETRY)
+        materials = data.get("materials", {})
+        if not isinstance(materials, dict):
+            raise CaseError("materials: must be a table of material tables")
+        section, warping = _section(_table(data["section"], "section", dict.fromkeys({**_BEAM, **_LAMINATE}, False)),
+                                    materials)
+        stores = data.get("stores", [])
+        if not isinstance(stores, list):
+            raise CaseError("stores: must be an array of tables ([[stores]])")
+        store_list = []
+        for i, s in enumerate(stores, 1):
+            _table(s, f"stores[{i}]", _STORE)
+            try:
+                store_list.append(Store(**_kwargs(s, f"stores[{i}]", _STORE)))
+            except CaseError:
+                raise
+            except ValueError as err:
+                raise CaseError(str(err).replace("stores.", f"stores[{i}].")) from None
+        wing = Wing(**_kwargs(geometry, "geometry", _GEOMETRY), section=section,
+                    stores=tuple(store_list), warping=warping)
+        flow = _flow(data.get("flow", {}))
+        solution = _table(data.get("solution", {}), "solution", _SOLUTION)
+        fixed = "terms" in solution
+        disc = Discretization(**{"terms": START_TERMS, **{k: v for k, v in solution.items()
+                                                          if k in ("terms", "basis", "elements")}})
+        max_speed = _number(solution.get("max_speed", 1000.0), "solution.max_speed")
+        if not 0 < max_speed <= 1e5:
+            raise CaseError(f"solution.max_speed: must be in (0, 1e5] m/s (got {max_speed:g})")
+        tolerance = _number(solution.get("tolerance", DEFAULT_TOLERANCE), "solution.tolerance")
+        if not 1e-12 <= tolerance <= 0.1:
+            raise CaseError(f"solution.tolerance: must be in [1e-12, 0.1] (got {tolerance:g})")
+        title = data.get("title", "untitled")
+        if not isinstance(title, str):
+            raise CaseError("title: must be a string")
+        return Case(title, wing, flow, disc, max_speed, tolerance, fixed)
+    except CaseError:
+        raise
+    except ValueError as err:
+        raise CaseError(str(err)) from None
+    except TypeError as err:  # a wrongly typed value reaching a constructor
+        raise CaseError(f"case file: wrong value type ({err})") from None
+
+
+#: largest case file read [bytes]: a case is a few kilobytes; anything near this is not one
+MAX_CASE_BYTES = 1 << 20
+
+
+#: the packaged example cases, by name (wingaero/examples/NAME.toml, also data/cases/ in a checkout);
+#: paper-wing.toml is not among them: it holds the assumptions of wingaero.paper, not a case
+EXAMPLES = ("goland", "graphite-epoxy-plate")
+
+
+def example(name):
+    """The packaged example case file ``name`` (see :data:`EXAMPLES`)."""
+    if name not in EXAMPLES:
+        raise CaseError(f"{name}: no such case file or example (examples: {', '.join(EXAMPLES)})")
+    return resources.files("wingaero") / "examples" / f"{name}.toml"
+
+
+def load_case(path):
+    """Read and validate a TOML case file, or a packaged example by name; a problem is one :class:`CaseError` line."""
+    if str(path) in EXAMPLES and not os.path.exists(path):
+        path = example(str(path))
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CASE_BYTES + 1)
+    except FileNotFoundError:
+        raise CaseError(f"{path}: no such file (examples by name: {', '.join(EXAMPLES)})") from None
+    except IsADirectoryError:
+        raise CaseError(f"{path}: is a directory, not a case file") from None
+    except PermissionError:
+        raise CaseError(f"{path}: not readable (permission denied)") from None
+    except OSError as err:
+        raise CaseError(f"{path}: cannot be read ({err.strerror or err})") from None
+    if len(raw) > MAX_CASE_BYTES:
+        raise CaseError(f"{path}: larger than {MAX_CASE_BYTES >> 20} MiB, not a case file")
+    if not raw.strip():
+        raise CaseError(f"{path}: empty file")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise CaseError(f"{path}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{path}: not valid TOML ({err})") from None
+    return parse_case(data)
+
+
+def _clean(x):
+    return None if x is None else float(x)
+
+
+def _error(e):
+    """An error estimate for JSON: None where it cannot be estimated (only one discretization has the result)."""
+    e = np.asarray(e, float)
+    values = [float(x) if np.isfinite(x) else None for x in np.atleast_1d(e)]
+    return values if e.ndim else values[0]
+
+
+def analyze(case, frequencies=8):
+    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V).
+
+    Certified: unless the case fixes ``solution.terms``, the discretization is refined
+    until two successive ones agree within ``solution.tolerance`` on every reported
+    number; ``discretization_error`` holds the estimated relative error of each.
+    """
+    wing, flow = case.wing, case.flow
+    r = certified_analysis(wing, flow, case.max_speed, count=frequencies, discretization=case.discretization,
+                           tolerance=case.tolerance, fixed=case.fixed_terms)
+    v = r.values
+    numbers = [x for x in (*v["natural_frequencies_hz"], v["divergence_dynamic_pressure_pa"], v["flutter_speed_m_s"],
+                           v["flutter_frequency_hz"]) if x is not None]
+    if not np.all(np.isfinite(numbers)):
+        raise FloatingPointError("a result is not finite")
+    d = r.discretization
+    return {
+        "title": case.title,
+        "natural_frequencies_hz": [float(f) for f in v["natural_frequencies_hz"]],
+        "divergence_speed_m_s": _clean(v["divergence_speed_m_s"]),
+        "divergence_dynamic_pressure_pa": _clean(v["divergence_dynamic_pressure_pa"]),
+        "divergence_search_limit_m_s": case.max_speed,
+        "flutter_speed_m_s": _clean(v["flutter_speed_m_s"]),
+        "flutter_frequency_hz": _clean(v["flutter_frequency_hz"]),
+        "flutter_reduced_frequency": _clean(v["flutter_reduced_frequency"]),
+        "flutter_mode": None if v["flutter_mode"] is None else int(v["flutter_mode"]),
+        "flutter_speed_pk_m_s": _clean(v["flutter_speed_pk_m_s"]),
+        "flutter_search_limit_m_s": case.max_speed,
+        "discretization_error": {k: _error(e) for k, e in r.error.items()},
+        "discretization": {"elements": d.elements, "basis": d.basis, "terms": d.terms,
+                           "element_breaks": [float(x) for x in (element_breaks(wing) if d.elements == "stores" else (0.0, 1.0))],
+                           "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged},
+    }

@@ -1,0 +1,46 @@
+"""Input checks that name the offending field and the allowed range."""
+import math
+import numbers
+
+
+def _number(name, value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: must be a number (got {value!r})")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: must be finite (got {value!r})")
+    return value
+
+
+def require_positive(name, value, allow_zero=False, hi=1e16, lo=0.0):
+    """A finite number in (lo, hi] (or [0, hi] with allow_zero); the bounds keep the numerics in range."""
+    value = _number(name, value)
+    too_low = value < lo if lo > 0 else (value < 0 or (value == 0 and not allow_zero))
+    if too_low or value > hi:
+        low = f"[{lo:g}" if lo > 0 else ("[0" if allow_zero else "(0")
+        raise ValueError(f"{name}: must be in {low}, {hi:g}] (got {value:g})")
+    return value
+
+
+def require_range(name, value, lo, hi, open_=False):
+    value = _number(name, value)
+    inside = lo < value < hi if open_ else lo <= value <= hi
+    if not inside:
+        brackets = "()" if open_ else "[]"
+        raise ValueError(f"{name}: must be in {brackets[0]}{lo:g}, {hi:g}{brackets[1]} (got {value:g})")
+    return value
+
+
+def require_choice(name, value, choices):
+    if value not in choices:
+        allowed = ", ".join(repr(c) for c in choices)
+        raise ValueError(f"{name}: must be one of {allowed} (got {value!r})")
+    return value
+
+
+def require_int(name, value, lo, hi):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name}: must be a whole number (got {value!r})")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name}: must be in [{lo}, {hi}] (got {value})")
+    return int(value)

@@ -1,0 +1,288 @@
+"""The paper's claims, each decided by a criterion written down before the numbers.
+
+Every qualitative or quantitative statement of the paper's "Numerical Illustrations"
+and "Conclusions" is a :class:`Claim`: the statement, the figure, a criterion in
+words, and a function of the figure datasets returning the deciding number (as text)
+and the verdict, one of :data:`VERDICTS`. A claim that the model satisfies whatever
+the wing (its equations contain no term that could break it) is ``by construction``
+when the computation confirms it and ``not`` when it does not (a defect of the code).
+
+The paper's figures are not legible in its text; the ply-angle range of each figure
+is read from its statements (:data:`PLY_RANGES`) and used for every claim of that figure.
+"""
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+VERDICTS = ("reproduced", "partly", "not", "by construction")
+#: ply-angle range [deg] of each figure: Figs. 2-5 concern the symmetry in phi and the
+#: divergence-free range, so -90..90; Figs. 6-9 and 11-12 speak of "0 deg as well as
+#: 90 deg", so 0..90; Fig. 10 shows 5 and 6 deg, computed over 0..20.
+PLY_RANGES = {"2": (-90, 90), "3": (-90, 90), "4": (-90, 90), "5": (-90, 90), "6": (0, 90), "7": (0, 90),
+              "8": (0, 90), "9": (0, 90), "10": (0, 20), "11": (0, 90), "12": (0, 90)}
+#: the datasets the claims read (names as in ``data/``)
+DATASETS = ("fig02_divergence", "fig03_warping", "fig04_05_store_frequencies", "fig06_07_clean_flutter",
+            "fig08_09_store_flutter", "fig10_hump", "fig11_12_store_flutter")
+SHEAR, KIRCHHOFF = "transverse shear (R = 81)", "Kirchhoff (R -> 0)"
+
+
+@dataclass(frozen=True)
+class Claim:
+    name: str
+    claim: str
+    figure: str
+    criterion: str
+    decide: Callable  # datasets -> (number, verdict)
+
+
+def ply(ds, figure):
+    """``ds`` restricted to the figure's ply-angle range."""
+    lo, hi = PLY_RANGES[figure]
+    return ds.sel(ply_angle=slice(lo, hi))
+
+
+def onset(delta):
+    """Lowest speed parameter at which ``delta`` (along ``speed_parameter``) turns from < 0 to >= 0; inf if never."""
+    d = np.asarray(delta)
+    up = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
+    return float(delta.speed_parameter[up[0] + 1]) if up.size else np.inf
+
+
+def asymmetry(freq):
+    """Largest |omega(phi) - omega(-phi)| over the largest omega, over the other dimensions left."""
+    mirrored = freq.sel(ply_angle=-freq.ply_angle.values).values
+    return float(np.abs(freq.values - mirrored).max() / freq.max())
+
+
+def _share_verdict(share, partly=0.5):
+    return "reproduced" if share == 1 else ("partly" if share > partly else "not")
+
+
+def bands(mask):
+    """Runs of consecutive ply angles (on the dataset's grid) where ``mask`` holds: [(first, last), ...]."""
+    angles, on = mask.ply_angle.values, np.asarray(mask, bool)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+    return [(float(angles[a]), float(angles[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+
+
+# --- the deciding computations, one per claim ------------------------------------------------------
+
+def _forward_sweep(d):
+    div = ply(d["fig02_divergence"], "2").sel(theory=SHEAR)
+    free = [int((1 - div.has_divergence.sel(sweep=s)).sum()) for s in (0.0, -15.0, -30.0)]
+    monotone = free[0] >= free[1] >= free[2]
+    verdict = "reproduced" if monotone and free[0] > free[2] else ("partly" if free[0] > free[2] else "not")
+    return f"divergence-free ply angles at Lambda = 0, -15, -30 deg: {free[0]}, {free[1]}, {free[2]}", verdict
+
+
+def _kirchhoff_divergence(d):
+    div = ply(d["fig02_divergence"], "2").divergence_pressure
+    r = div.sel(theory=KIRCHHOFF) / div.sel(theory=SHEAR)
+    if int(r.count()) == 0:
+        return "no (phi, Lambda) point where both theories diverge below the limit", "not"
+    share = float((r > 1).sum() / r.count())
+    return (f"Kirchhoff higher at {100 * share:.0f} % of {int(r.count())} points where both diverge; ratio "
+            f"{float(r.min()):.3f}-{float(r.max()):.3f}", _share_verdict(share))
+
+
+def _stores_divergence(d):
+    from .convergence import certified_analysis
+    from .paper import load_paper_case
+    case = load_paper_case()
+    q = [certified_analysis(case.wing(20.0, -30.0, c), case.flow, case.max_speed, ("divergence",),
+                            tolerance=case.tolerance, warn=False).values["divergence_dynamic_pressure_pa"]
+         for c in ("clean", "wing and tip stores")]
+    change = abs(q[1] / q[0] - 1)
+    return f"phi = 20, Lambda = -30 deg: relative change {change:.1e}", "by construction" if change < 1e-8 else "not"
+
+
+def _warping(d):
+    w = ply(d["fig03_warping"], "3").angular_frequency
+    gain = float((w.sel(warping="restrained") / w.sel(warping="free")).min())
+    return f"smallest restrained / free frequency ratio {gain:.5f}", "by construction" if gain >= 1 - 1e-9 else "not"
+
+
+def _stores_lower(d):
+    w = ply(d["fig04_05_store_frequencies"], "4").angular_frequency
+    stores = [c for c in w.configuration.values if c != "clean"]
+    ratio = float((w.sel(configuration=stores) / w.sel(configuration="clean")).max())
+    return f"largest loaded / clean frequency ratio {ratio:.4f}", "by construction" if ratio <= 1 + 1e-9 else "not"
+
+
+def _symmetry(d):
+    w = ply(d["fig04_05_store_frequencies"], "4").angular_frequency.sel(sweep=0.0)
+    clean, loaded = asymmetry(w.sel(configuration="clean")), asymmetry(w.sel(configuration="wing and tip stores"))
+    verdict = "reproduced" if clean < 1e-8 and loaded > 1e-3 else "not"
+    return f"asymmetry clean {clean:.1e}, wing and tip stores {loaded:.1e}", verdict
+
+
+def _max_near_30(d):
+    s = ply(d["fig06_07_clean_flutter"], "6").sel(sweep=0.0, theory=SHEAR).flutter_speed_parameter
+    peak = float(s.idxmax("ply_angle"))
+    ends = [float(s.sel(ply_angle=a) / s.max()) for a in (0.0, 90.0)]
+    verdict = ("reproduced" if 20 <= peak <= 40 and max(ends) < 0.8 else ("partly" if 10 <= peak <= 50 else "not"))
+    return f"maximum at phi = {peak:g} deg; lambda_F(0) / max = {ends[0]:.2f}, lambda_F(90) / max = {ends[1]:.2f}", verdict
+
+
+def _kirchhoff_flutter(variable, figure):
+    def decide(d):
+        ds = ply(d["fig06_07_clean_flutter"], figure)
+        both = ds.has_flutter.sel(theory=SHEAR) * ds.has_flutter.sel(theory=KIRCHHOFF) == 1
+        r = (ds[variable].sel(theory=KIRCHHOFF) / ds[variable].sel(theory=SHEAR)).where(both)
+        share = float((r > 1).sum() / r.count())
+        return (f"Kirchhoff higher at {100 * share:.0f} % of {int(r.count())} (phi, Lambda) points; ratio "
+                f"{float(r.min()):.3f}-{float(r.max()):.3f}", _share_verdict(share))
+    return decide
+
+
+def _stores_up_down(d):
+    lam = ply(d["fig08_09_store_flutter"], "8").flutter_speed_parameter
+    stores = [c for c in lam.configuration.values if c != "clean"]
+    diff = lam.sel(configuration=stores) - lam.sel(configuration="clean")
+    up, down = int((diff > 0).sum()), int((diff < 0).sum())
+    return f"(phi, store) points above the clean wing: {up}, below: {down}", "reproduced" if up and down else "not"
+
+
+def _mode_change(d):
+    m = ply(d["fig08_09_store_flutter"], "8").flutter_mode
+    stores = [c for c in m.configuration.values if c != "clean"]
+    n = int((m.sel(configuration=stores) != m.sel(configuration="clean")).sum())
+    return f"(phi, store) points whose critical branch differs from the clean wing's: {n}", "reproduced" if n else "not"
+
+
+def _tip_mode3_band(d):
+    m = ply(d["fig08_09_store_flutter"], "8").flutter_mode.sel(configuration="tip store")
+    runs = bands(m == 3)
+    if not runs:
+        return "mode 3 never critical with the tip store", "not"
+    text = "mode 3 critical at phi = " + ", ".join(f"{a:g}-{b:g}" for a, b in runs) + " deg"
+    close = len(runs) == 1 and abs(runs[0][0] - 6) <= 3 and abs(runs[0][1] - 20) <= 5
+    return text, "reproduced" if close else "partly"
+
+
+def _others_mode2(d):
+    m = ply(d["fig08_09_store_flutter"], "8").flutter_mode
+    tip3 = (m.configuration == "tip store") & (m == 3)
+    others = m.where(~tip3 & (m > 0))
+    share = float((others == 2).sum() / others.count())
+    return f"share of the other (phi, store) points with mode 2 critical: {100 * share:.0f} %", _share_verdict(share, 0.6)
+
+
+def _hump_switch(d):
+    tip = ply(d["fig10_hump"], "10").delta.sel(configuration="tip store")
+    rows = [(float(p), onset(tip.sel(ply_angle=p, mode=2)), onset(tip.sel(ply_angle=p, mode=3)))
+            for p in tip.ply_angle.values]
+    switch = next((r for r in rows if r[2] < r[1]), None)
+    if switch is None:
+        return "mode 3 never unstable below mode 2", "not"
+    phi, l2, l3 = switch
+    d3 = tip.sel(ply_angle=phi, mode=3).values
+    hump = bool(np.any((d3[:-1] > 0) & (d3[1:] <= 0)))  # unstable, then stable again
+    text = (f"mode 3 first below mode 2 at phi = {phi:g} deg, unstable from lambda = {l3:.1f} (mode 2 from {l2:.1f}); "
+            f"{'a hump (restabilises)' if hump else 'no restabilisation below the largest lambda'}")
+    close = 5 <= phi <= 7 and abs(l3 / 19.5 - 1) <= 0.1 and hump
+    return text, "reproduced" if close else ("partly" if hump else "not")
+
+
+def _clean_mode2_lower(d):
+    delta = ply(d["fig10_hump"], "10").delta.sel(ply_angle=6.0, method="nearest").sel(mode=2)
+    c2, t2 = (onset(delta.sel(configuration=c)) for c in ("clean", "tip store"))
+    return (f"phi = {float(delta.ply_angle):g} deg: mode 2 unstable from lambda = {c2:.1f} clean, {t2:.1f} with "
+            "the tip store"), (
+        "reproduced" if c2 < t2 else "not")
+
+
+def _swept_no_mode3(d):
+    swept = ply(d["fig11_12_store_flutter"], "11").flutter_mode.sel(configuration="tip store")
+    straight = ply(d["fig08_09_store_flutter"], "8").flutter_mode.sel(configuration="tip store")
+    n45, n0 = int((swept == 3).sum()), int((straight == 3).sum())
+    verdict = "reproduced" if n45 == 0 else ("partly" if n45 < n0 else "not")
+    return f"ply angles with mode 3 critical with the tip store: {n45} at 45 deg, {n0} straight", verdict
+
+
+def _swept_mode2(d):
+    m = ply(d["fig11_12_store_flutter"], "11").flutter_mode
+    share = float((m == 2).sum() / (m > 0).sum())
+    return f"share of (phi, store) points with mode 2 critical: {100 * share:.0f} %", _share_verdict(share, 0.6)
+
+
+CLAIMS = (
+    Claim("forward_sweep_narrows_divergence_free_range",
+          "With increasing forward sweep the range of ply angles for which divergence is not critical decreases", "2",
+          "shear model, divergence below the search limit: the count of divergence-free ply angles does not increase "
+          "from Lambda = 0 to -15 to -30 deg and is smaller at -30 than at 0 (reproduced); smaller at -30 but not "
+          "monotone (partly); otherwise not", _forward_sweep),
+    Claim("kirchhoff_overestimates_divergence", "Neglecting transverse shear overestimates divergence speeds",
+          "2, Conclusions", "at every (phi, Lambda) point where both theories diverge below the search limit the "
+          "Kirchhoff divergence pressure exceeds the shear model's (reproduced); at more than half (partly); "
+          "otherwise, or with no such point, not", _kirchhoff_divergence),
+    Claim("stores_do_not_change_divergence", "External stores do not change the divergence speed", "Conclusions",
+          "the model's stiffness and steady aerodynamic matrices contain no store term; confirmed when the certified "
+          "divergence pressures of the clean and the loaded wing (phi = 20, Lambda = -30 deg) agree to 1e-8",
+          _stores_divergence),
+    Claim("warping_restraint_raises_frequencies", "Warping restraint raises the eigenfrequencies", "3",
+          "restraint is an added root constraint, so by Rayleigh's principle no frequency can fall; confirmed when "
+          "no restrained frequency is below the free one (to 1e-9)", _warping),
+    Claim("stores_lower_frequencies", "Stores lower the vibration frequencies", "4, 5",
+          "stores add mass and no stiffness, so by Rayleigh's principle no frequency can rise; confirmed when no "
+          "loaded frequency exceeds the clean one (to 1e-9)", _stores_lower),
+    Claim("offset_stores_break_ply_symmetry",
+          "Offset stores destroy the symmetry of the vibration behaviour with respect to the ply angle", "4",
+          "largest |omega(phi) - omega(-phi)| over the largest omega, straight wing: below 1e-8 clean and above "
+          "1e-3 with wing and tip stores (reproduced); otherwise not", _symmetry),
+    Claim("clean_flutter_speed_peaks_near_30", "The clean wing's flutter speed is largest near phi = 30 deg and "
+          "falls rapidly towards 0 and 90 deg", "6",
+          "straight clean wing, shear model: the maximum of lambda_F over 0-90 deg lies in 20-40 deg and "
+          "lambda_F at 0 and at 90 deg are both below 0.8 of it (reproduced); maximum in 10-50 deg (partly); "
+          "otherwise not", _max_near_30),
+    Claim("kirchhoff_overestimates_flutter_speed", "Neglecting transverse shear overestimates flutter speeds "
+          "for all ply angles", "6, Conclusions",
+          "Kirchhoff lambda_F above the shear model's at every (phi, Lambda) point where both flutter (reproduced); "
+          "at more than half (partly); otherwise not", _kirchhoff_flutter("flutter_speed_parameter", "6")),
+    Claim("kirchhoff_overestimates_flutter_frequency", "... and flutter frequencies", "7, Conclusions",
+          "Kirchhoff Omega_F above the shear model's at every (phi, Lambda) point where both flutter (reproduced); "
+          "at more than half (partly); otherwise not", _kirchhoff_flutter("flutter_frequency_parameter", "7")),
+    Claim("stores_raise_or_lower_flutter_speed", "Depending on the ply angle, stores decrease or increase the "
+          "flutter speed", "8", "straight wing: some (phi, store) points above the clean lambda_F and some below "
+          "(reproduced); otherwise not", _stores_up_down),
+    Claim("stores_change_critical_mode", "Changing the store configuration can change the critical flutter mode",
+          "8, 9", "straight wing: at least one (phi, store) point whose critical branch differs from the clean "
+          "wing's (reproduced); otherwise not", _mode_change),
+    Claim("tip_store_mode3_band", "A tip store makes mode 3 critical for ply angles between 6 and 20 deg", "8, 9",
+          "straight wing, tip store: one band of mode-3 criticality with edges within 3 deg of 6 and 5 deg of 20 "
+          "(reproduced); any mode-3 criticality in 0-90 deg (partly); none (not)", _tip_mode3_band),
+    Claim("other_points_mode2", "For all other ply angles and store combinations mode 2 is critical", "8, 9",
+          "share of the straight-wing (phi, store) points with flutter, outside the tip store's mode-3 points, "
+          "with mode 2 critical: 100 % (reproduced); above 60 % (partly); otherwise not", _others_mode2),
+    Claim("hump_mode_switch", "Mode 3 is a hump mode that becomes critical as phi passes from 5 to 6 deg, at "
+          "lambda = 19.5", "10", "tip store, p-k damping over 0-20 deg: the first ply angle where mode 3 turns "
+          "unstable below mode 2 lies in 5-7 deg, at a lambda within 10 % of 19.5, and mode 3 restabilises "
+          "(reproduced); such a switch with a restabilising mode 3 elsewhere (partly); otherwise not", _hump_switch),
+    Claim("clean_mode2_below_tip_store_mode2", "At phi = 6 deg mode 2 of the clean wing goes unstable at a lower "
+          "speed than mode 2 with a tip store", "10", "onset lambda of mode 2 at phi = 6 deg: clean below tip "
+          "store (reproduced); otherwise not", _clean_mode2_lower),
+    Claim("no_jump_at_45_sweep", "At 45 deg sweep-back the discontinuity does not occur (the tip store no longer "
+          "makes mode 3 critical)", "11, 12", "45-deg wing, tip store: no ply angle in 0-90 deg with mode 3 "
+          "critical (reproduced); fewer than on the straight wing (partly); otherwise not", _swept_no_mode3),
+    Claim("mode2_critical_at_45_sweep", "At 45 deg sweep-back mode 2 is critical for all ply angles", "11, 12",
+          "45-deg wing: share of (phi, store) points with flutter where mode 2 is critical: 100 % (reproduced); "
+          "above 60 % (partly); otherwise not", _swept_mode2),
+)
+
+
+def evaluate(datasets):
+    """The claims table: a list of dicts with keys claim, figure, criterion, number, verdict (and name)."""
+    rows = []
+    for c in CLAIMS:
+        number, verdict = c.decide(datasets)
+        assert verdict in VERDICTS, verdict
+        rows.append({"name": c.name, "claim": c.claim, "figure": c.figure, "criterion": c.criterion,
+                     "number": number, "verdict": verdict})
+    return rows
+
+
+def load_datasets(directory=None):
+    """The figure datasets from the data directory (computed first where missing)."""
+    from .reproduce import load
+    return {name: load(name, directory) for name in DATASETS}

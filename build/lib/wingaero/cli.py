@@ -1,0 +1,88 @@
+"""Command line: ``wingaero analyze CASE.toml [--json]``, ``wingaero claims [--json]``, ``wingaero reproduce``.
+
+Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr).
+"""
+import argparse
+import json
+import sys
+import warnings
+
+import numpy as np
+
+from .cases import EXAMPLES, CaseError, analyze, load_case
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, as for a bad case file
+        self.exit(2, f"wingaero: {message}\n")
+
+
+def _summary(res):
+    err = res["discretization_error"]
+    d = res["discretization"]
+    lines = [res["title"], "natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in res["natural_frequencies_hz"])]
+    v = res["divergence_speed_m_s"]
+    lines.append("divergence: " + (f"{v:.6g} m/s (q_n = {res['divergence_dynamic_pressure_pa']:.6g} Pa)"
+                                   if v is not None else f"none below {res['divergence_search_limit_m_s']:g} m/s"))
+    if res["flutter_speed_m_s"] is None:
+        lines.append(f"flutter: none below {res['flutter_search_limit_m_s']:g} m/s")
+    else:
+        lines.append(f"flutter: {res['flutter_speed_m_s']:.6g} m/s, {res['flutter_frequency_hz']:.6g} Hz, "
+                     f"k = {res['flutter_reduced_frequency']:.5g}, branch {res['flutter_mode']}")
+    flat = [x for e in err.values() for x in (e if isinstance(e, list) else [e])]
+    worst = "not estimable" if None in flat else f"{max(flat):.1e}"
+    lines.append(f"discretization: {d['terms']} terms per field on {len(d['element_breaks']) - 1} element(s), "
+                 f"{d['unknowns']} unknowns; largest estimated relative error {worst}"
+                 + ("" if d["converged"] else f" (tolerance {d['tolerance']:.0e} NOT reached)"))
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = _Parser(prog="wingaero", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("analyze", help="frequencies, divergence and flutter of a case file")
+    p.add_argument("case", nargs="?", help="TOML case file, or the name of a packaged example (see --list)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--list", action="store_true", help="list the packaged example cases")
+    c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
+    c.add_argument("--json", action="store_true", help="print a JSON array of claims")
+    from .reproduce import add_parser as add_reproduce
+    add_reproduce(sub)
+    args = parser.parse_args(argv)
+    if args.command == "claims":
+        from .claims import evaluate, load_datasets
+        rows = evaluate(load_datasets())
+        if args.json:
+            print(json.dumps(rows))
+        else:
+            for r in rows:
+                print(f"[{r['verdict']}] {'Fig. ' * r['figure'][0].isdigit()}{r['figure']}: {r['claim']}\n    criterion: {r['criterion']}\n"
+                      f"    number: {r['number']}")
+        return 0
+    if args.command == "analyze" and args.list:
+        for name in EXAMPLES:
+            print(f"{name}: {load_case(name).title}")
+        return 0
+    if args.command == "analyze" and args.case is None:
+        parser.error("analyze: a case file or example name is required (or --list)")
+    if args.command == "analyze":
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                res = analyze(load_case(args.case))
+            for message in dict.fromkeys(str(w.message).splitlines()[0] for w in caught):
+                print(f"wingaero: warning: {message}", file=sys.stderr)
+        except (np.linalg.LinAlgError, FloatingPointError) as err:
+            # values each in range but together beyond double precision (e.g. 1e-9 m chord, 1e16 N m^2)
+            print(f"wingaero: {args.case}: the case cannot be solved in double precision ({err})", file=sys.stderr)
+            return 2
+        except ValueError as err:  # CaseError, or a solver's refusal that names the key (solution.terms, ...)
+            print(f"wingaero: {err}", file=sys.stderr)
+            return 2
+        print(json.dumps(res, allow_nan=False) if args.json else _summary(res))
+        return 0
+    return args.run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,362 @@
+"""Flutter: the paper's eigen-solution in the reduced frequency (k-method) and a p-k check.
+
+Both solve the same reduced system, Eq. (20),
+
+    K a = omega^2 [M + A(k)] a,    k = omega b / (V cos Lambda),
+
+with A(k) from :class:`wingaero.aerodynamics.StripTheory`.
+
+* k-method (the paper's): for given k, mu = 1/omega^2 are eigenvalues of
+  K^-1 (M + A(k)); mu = (1 + i g) / omega^2 defines the frequency omega and the
+  artificial damping g required for harmonic motion (g > 0: unstable). The
+  flutter point is g = 0, found by root finding in k.
+* p-k: for given V, p^2 M a + [K - (V cos Lambda / b)^2 k^2 A(k)] a = 0 with
+  k = Im(p) b / (V cos Lambda) iterated to consistency; the damping 2 Re(p)/Im(p)
+  is g's counterpart (> 0 unstable), zero at the same flutter point.
+
+Branches are followed by eigenvector correlation (MAC) and numbered by their
+in-vacuo frequency, starting at 1.
+"""
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import xarray as xr
+
+from .aerodynamics import Flow, StripTheory
+from .galerkin import Discretization, GalerkinModel
+
+
+def mac(X, Y):
+    """Modal assurance criterion between the columns of X and Y.
+
+    numpy's eigenvectors have unit 2-norm, so for them this is just |X^H Y|^2.
+    """
+    nx = np.linalg.norm(X, axis=0)
+    ny = np.linalg.norm(Y, axis=0)
+    return np.abs(X.conj().T @ Y) ** 2 / (nx[:, None] * ny[None, :]) ** 2
+
+
+def _assign(corr):
+    """Column of ``corr`` continuing each row's branch: the best one-to-one assignment.
+
+    When every row's best column is distinct that is the assignment (each row at its
+    maximum); otherwise the Hungarian method (linear_sum_assignment) decides.
+    """
+    best = np.argmax(corr, axis=1)
+    if np.unique(best).size == best.size:
+        return best
+    rows, cols = scipy.optimize.linear_sum_assignment(-corr)
+    return cols[np.argsort(rows)]
+
+
+@dataclass(frozen=True)
+class FlutterPoint:
+    """A flutter result. ``speed`` is None when no branch goes unstable below ``max_speed``."""
+
+    speed: Optional[float]          # free-stream V_F [m/s]
+    angular_frequency: Optional[float]  # omega_F [rad/s]
+    reduced_frequency: Optional[float]  # k_F = omega_F b / (V_F cos Lambda)
+    mode: Optional[int]             # 1-based branch index, by in-vacuo frequency
+    max_speed: float                # search limit [m/s]
+    pk_speed: Optional[float] = None    # the same point found by p-k [m/s]
+    pk_angular_frequency: Optional[float] = None
+    evaluations: int = 0            # eigen-solves spent by the k-method search
+
+    @property
+    def frequency(self):
+        return None if self.angular_frequency is None else self.angular_frequency / (2 * np.pi)
+
+
+class FlutterSystem:
+    """Reduced structural and aerodynamic matrices of one wing in one flow."""
+
+    def __init__(self, wing, flow=Flow(), discretization=Discretization(), modes=6):
+        self.wing, self.flow = wing, flow
+        self.model = GalerkinModel(wing, discretization)
+        T = self.model.reduction()
+        self.T = T
+        self.K = T.T @ self.model.K @ T
+        self.M = T.T @ self.model.M @ T
+        self.aero = StripTheory(self.model, flow, T)
+        w2, vac = self.model.vacuum_modes(T)
+        self.omega_vacuum = np.sqrt(w2)
+        self.vacuum_shapes = vac
+        self.n_modes = min(modes, w2.size)
+        self._Kinv = np.linalg.inv(self.K)
+        self.b = wing.semichord
+        self.cos = np.cos(wing.sweep_rad)
+
+    # --- k-method -------------------------------------------------------------
+    def k_eigen(self, k):
+        """Eigenvalues mu (..., n) and vectors (..., n, n) of K^-1 (M + A(k))."""
+        B = self.M + self.aero.matrix(k)
+        return np.linalg.eig(self._Kinv @ B)
+
+    def _k_branch(self, mu):
+        omega = 1 / np.sqrt(np.where(mu.real > 0, mu.real, np.nan))
+        return omega, mu.imag / mu.real
+
+    def k_sweep(self, k, min_mac=0.9, max_points=400):
+        """Tracked k-method branches on a decreasing grid of k: k, omega, g, V and shapes.
+
+        Where a branch's shape changes between neighbouring grid points by more than
+        ``min_mac`` allows (a frequency veering or crossing), the grid is bisected
+        until every step is followed unambiguously.
+        """
+        k = np.asarray(k, float)
+        mu, vec = self.k_eigen(k)
+        start = self.vacuum_shapes[:, : self.n_modes] / np.linalg.norm(self.vacuum_shapes[:, : self.n_modes], axis=0)
+        while True:
+            ref = start
+            sel = np.empty((k.size, self.n_modes), dtype=int)
+            shapes = np.empty((k.size, self.K.shape[0], self.n_modes), dtype=complex)
+            worst = np.empty(k.size)
+            for j in range(k.size):
+                corr = np.abs(ref.conj().T @ vec[j]) ** 2  # MAC of unit vectors
+                sel[j] = _assign(corr)
+                worst[j] = corr[np.arange(self.n_modes), sel[j]].min()
+                ref = shapes[j] = vec[j][:, sel[j]]
+            bad = np.flatnonzero(worst[1:] < min_mac)
+            if bad.size == 0 or k.size + bad.size > max_points:
+                break
+            k_new = np.sqrt(k[bad] * k[bad + 1])
+            mu_new, vec_new = self.k_eigen(k_new)
+            order = np.argsort(-np.concatenate([k, k_new]), kind="stable")
+            k = np.concatenate([k, k_new])[order]
+            mu = np.concatenate([mu, mu_new])[order]
+            vec = np.concatenate([vec, vec_new])[order]
+        mu_b = np.take_along_axis(mu, sel, axis=1)
+        omega, g = self._k_branch(mu_b)
+        V = omega * self.b / (k[:, None] * self.cos)
+        return k, omega, g, V, shapes
+
+    def _on_branch(self, k, ref):
+        """omega, g and shape at ``k`` of the eigenvalue whose shape best matches ``ref``."""
+        mu, vec = self.k_eigen(np.array(k))
+        i = np.argmax(mac(ref[:, None], vec)[0])
+        omega, g = self._k_branch(mu[i])
+        return float(omega), float(g), vec[:, i]
+
+    def _k_root(self, k_lo, k_hi, ref):
+        """Refine g(k) = 0 on the branch resembling ``ref`` inside [k_lo, k_hi]."""
+        seen = {}
+
+        def g_of(k):  # memoised: Brent asks again for the two end points checked here
+            if k not in seen:
+                seen[k] = self._on_branch(k, ref)[1]
+            return seen[k]
+
+        if g_of(k_lo) * g_of(k_hi) > 0:  # the branch was lost between the grid points
+            return None, None, None, len(seen)
+        k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
+        omega, _, vec = self._on_branch(k, ref)
+        return k, omega, vec, len(seen) + 1
+
+    def k_grid(self, max_speed, points=24):
+        """Reduced frequencies covering speeds from ~max_speed/60 to max_speed for every tracked branch."""
+        w = self.omega_vacuum[: self.n_modes]
+        k_min = 0.4 * w[0] * self.b / (max_speed * self.cos)
+        k_max = 60 * w[-1] * self.b / (max_speed * self.cos)
+        return np.geomspace(k_max, k_min, points)
+
+    def flutter(self, max_speed=1000.0, points=24, pk_check=True):
+        """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
+
+        Every branch is stable as V -> 0, so the lowest-speed neutral point (g = 0)
+        of any branch is the onset of flutter, whichever way g and V run there (near
+        flutter V(k) often turns back, so the sign of dg/dV along a k-branch is no
+        guide). Crossings on the k-grid are refined by Brent's method; interior
+        maxima of g just below zero are maximised first so that a hump mode unstable
+        only between two grid points is caught.
+        """
+        if self.flow.density == 0:
+            return FlutterPoint(None, None, None, None, max_speed)
+        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
+        evaluations = k.size
+        candidates = []
+        for m in range(self.n_modes):
+            for j in range(k.size - 1):
+                gj, gn, Vj, Vn = g[j, m], g[j + 1, m], V[j, m], V[j + 1, m]
+                if not np.all(np.isfinite([gj, gn, Vj, Vn])) or min(Vj, Vn) > max_speed:
+                    continue
+                if gj * gn <= 0 and gj != gn:
+                    candidates.append((min(Vj, Vn), m, k[j + 1], k[j], shapes[j][:, m]))
+                elif 0 < j and np.isfinite(g[j - 1, m]) and g[j - 1, m] < gj > gn and gj > -0.05:
+                    candidates.append((min(V[j - 1, m], Vn), m, None, (k[j + 1], k[j - 1]), shapes[j][:, m]))
+        best = None
+        for v_low, m, k_lo, k_hi, ref in sorted(candidates, key=lambda c: c[0]):
+            if best is not None and v_low > best[0]:
+                break
+            if k_lo is None:  # a hump: is g positive anywhere between the grid points?
+                k_lo, n = self._hump(*k_hi, ref)
+                evaluations += n
+                if k_lo is None:
+                    continue
+                k_hi = k_hi[1]
+            kf, wf, vec, n = self._k_root(k_lo, k_hi, ref)
+            evaluations += n
+            if kf is None:
+                continue
+            vf = wf * self.b / (kf * self.cos)
+            if vf <= max_speed and (best is None or vf < best[0]):
+                best = (vf, wf, kf, m, vec)
+        if best is None:
+            return FlutterPoint(None, None, None, None, max_speed, evaluations=evaluations)
+        vf, wf, kf, m, vec = best
+        pk = self.pk_flutter(vf, wf, vec) if pk_check else (None, None)
+        return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed,
+                            pk[0], pk[1], evaluations)
+
+    def flutter_near(self, guess, max_speed=1000.0):
+        """The flutter point of ``guess`` (a nearby discretization's :class:`FlutterPoint`), found locally.
+
+        The branch whose eigenvalue at the guessed reduced frequency is closest to the
+        neutral one, 1 / omega_F^2, is followed by its shape while Brent's method finds
+        g = 0 in a bracket widening from 0.1 % to 5 % of k. The global search decided
+        which branch and which crossing are critical; a discretization that changes the
+        result by less than the tolerance cannot reorder them except at a tie within
+        that tolerance. Returns None when no root is bracketed (the caller then searches).
+        """
+        k0, w0 = guess.reduced_frequency, guess.angular_frequency
+        mu, vec = self.k_eigen(np.array(k0))
+        ref = vec[:, np.argmin(np.abs(mu - 1 / w0**2))]
+        evaluations = 1
+        for width in (1e-3, 1e-2, 5e-2):
+            kf, wf, v, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
+            evaluations += n
+            if kf is not None:
+                vf = wf * self.b / (kf * self.cos)
+                if vf > max_speed:
+                    return None
+                return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations)
+        return None
+
+    def _hump(self, k_lo, k_hi, ref):
+        """Maximise g between two grid points; return the k where it is positive, if any."""
+        count = [0]
+
+        def minus_g(k):
+            count[0] += 1
+            return -self._on_branch(k, ref)[1]
+
+        res = scipy.optimize.minimize_scalar(minus_g, bounds=(k_lo, k_hi), method="bounded",
+                                             options={"xatol": 1e-6 * k_hi})
+        return (res.x if -res.fun > 0 else None), count[0]
+
+    # --- p-k ------------------------------------------------------------------
+    def pk_eigen(self, speed, k):
+        """Roots p of p^2 M + K - (V cos L / b)^2 k^2 A(k), stacked over k; Im(p) >= 0.
+
+        Solved as S^-1 M a = -(1/p^2) a with S = K - (V cos L / b)^2 k^2 A(k), which is
+        as well conditioned as K whatever the conditioning of M (short elements, heavy stores).
+        """
+        U = speed * self.cos
+        k = np.asarray(k, float)
+        S = self.K - (U / self.b) ** 2 * k[..., None, None] ** 2 * self.aero.matrix(k)
+        lam, vec = np.linalg.eig(np.linalg.solve(S, np.broadcast_to(self.M, S.shape)))
+        p = np.sqrt(-1 / np.where(lam == 0, 1e-300, lam) + 0j)
+        p = np.where(p.imag < 0, -p, p)
+        return p, vec
+
+    def pk_track(self, speed, omega, ref, tol=1e-10, iterations=40):
+        """Converge the p-k iteration at ``speed`` for branches starting at ``omega`` with shapes ``ref``.
+
+        For each branch, omega is the root of f(omega) = Im p(k(omega)) - omega with
+        k = omega b / (V cos Lambda); the plain fixed-point step is accelerated by the
+        secant method and a branch drops out of the batch once |f| <= tol omega.
+        """
+        omega = np.array(omega, float)
+        ref = np.array(ref, dtype=complex)
+        p_sel = omega * 1j
+        prev = np.full((2, omega.size), np.nan)  # previous omega and f
+        todo = np.arange(omega.size)
+        for _ in range(iterations):
+            k = np.maximum(omega[todo], 1e-9) * self.b / (speed * self.cos)
+            p, vec = self.pk_eigen(speed, k)
+            for n, i in enumerate(todo):
+                j = np.argmax(mac(ref[:, [i]], vec[n])[0])
+                p_sel[i], ref[:, i] = p[n, j], vec[n][:, j]
+            w, f = omega[todo], p_sel[todo].imag - omega[todo]
+            done = np.abs(f) <= tol * np.maximum(np.abs(p_sel[todo].imag), 1.0)
+            w0, f0 = prev[0, todo], prev[1, todo]
+            slope = (f - f0) / (w - w0)
+            secant = np.isfinite(slope) & (np.abs(slope + 1) > 1e-3) & (slope < 0.5)
+            step = np.where(secant, w - f / np.where(secant, slope, 1.0), w + f)
+            prev[:, todo] = w, f
+            omega[todo] = np.where(done, w, step)
+            todo = todo[~done]
+            if todo.size == 0:
+                break
+        return p_sel, ref
+
+    def pk_sweep(self, speeds, branches=None):
+        """p-k roots of the lowest ``branches`` (default: the tracked ones) on an increasing speed grid: p (speed, mode)."""
+        n = self.n_modes if branches is None else min(branches, self.n_modes)
+        omega = self.omega_vacuum[:n].copy()
+        ref = self.vacuum_shapes[:, :n].astype(complex)
+        out = np.empty((len(speeds), n), dtype=complex)
+        for j, V in enumerate(speeds):
+            if j >= 2:  # start from the straight line through the last two roots: fewer iterations
+                t = (V - speeds[j - 1]) / (speeds[j - 1] - speeds[j - 2])
+                guess = out[j - 1].imag + t * (out[j - 1].imag - out[j - 2].imag)
+                omega = np.where(guess > 0, guess, out[j - 1].imag)
+            p, ref = self.pk_track(V, omega, ref)
+            out[j] = p
+            omega = p.imag
+        return out
+
+    def pk_flutter(self, speed, omega, vec):
+        """Zero of the p-k damping 2 Re(p)/Im(p) near a k-method flutter point (secant iteration).
+
+        Returns (None, None) if p-k does not find a neutral point within 2 % of ``speed``.
+        """
+        ref = vec[:, None]
+
+        def damping(V):
+            if not (np.isfinite(V) and abs(V / speed - 1) < 0.5):  # a secant step far off: no neutral point here
+                raise RuntimeError("p-k left the neighbourhood of the k-method point")
+            p, _ = self.pk_track(V, [omega], ref)
+            return 2 * p[0].real / p[0].imag
+
+        try:
+            V = scipy.optimize.newton(damping, speed, x1=speed * (1 + 1e-4), tol=1e-10 * speed, maxiter=30)
+        except (RuntimeError, np.linalg.LinAlgError):
+            return None, None
+        if not abs(V / speed - 1) < 0.02:
+            return None, None
+        p, _ = self.pk_track(V, [omega], ref)
+        return float(V), float(p[0].imag)
+
+    def vg_dataset(self, speeds, omega_h=None, roots=None):
+        """V-g and V-f of the tracked branches (p-k), dims ``speed`` and ``mode``.
+
+        ``roots``: p (speed, branch) already computed (e.g. certified); else p-k here.
+        """
+        speeds = np.asarray(speeds, float)
+        p = self.pk_sweep(speeds) if roots is None else np.asarray(roots)
+        omega_h = self.omega_vacuum[0] if omega_h is None else omega_h
+        b = self.b
+        mode = np.arange(1, p.shape[1] + 1)
+        ds = xr.Dataset(
+            {"frequency": (("speed", "mode"), p.imag / (2 * np.pi), {"units": "Hz", "long_name": "branch frequency"}),
+             "angular_frequency": (("speed", "mode"), p.imag, {"units": "rad s-1", "long_name": "branch circular frequency"}),
+             "damping": (("speed", "mode"), 2 * p.real / p.imag,
+                         {"units": "1", "long_name": "damping g = 2 Re(p)/Im(p), positive unstable"}),
+             "growth_rate": (("speed", "mode"), p.real, {"units": "s-1", "long_name": "Re(p), positive unstable"}),
+             "speed_parameter": ("speed", speeds / (b * omega_h), {"units": "1", "long_name": "lambda = V/(b omega_h)"}),
+             "frequency_parameter": (("speed", "mode"), p.imag / omega_h, {"units": "1", "long_name": "Omega = omega/omega_h"}),
+             "delta": (("speed", "mode"), p.real / omega_h, {"units": "1", "long_name": "delta = Re(p)/omega_h, positive unstable"}),
+             "vacuum_frequency": ("mode", self.omega_vacuum[: mode.size] / (2 * np.pi),
+                                  {"units": "Hz", "long_name": "in-vacuo frequency of the branch"})},
+            coords={"speed": ("speed", speeds, {"units": "m s-1", "long_name": "free-stream speed V"}),
+                    "mode": ("mode", mode, {"units": "1", "long_name": "branch, numbered by in-vacuo frequency"})})
+        ds.attrs["omega_h"] = float(omega_h)
+        return ds
+
+
+def flutter_point(wing, flow=Flow(), discretization=Discretization(), max_speed=1000.0, **kwargs):
+    """Flutter speed, frequency, reduced frequency and mode of a wing (k-method, p-k checked)."""
+    return FlutterSystem(wing, flow, discretization).flutter(max_speed, **kwargs)

@@ -1,0 +1,123 @@
+"""The numerical examples of Gern & Librescu (2000): the paper wing, its stores and normalisations.
+
+The paper gives the material and the store data (Table 1) but not the wing's
+geometry nor the air density. Those are assumptions of ours, held in one case
+file, ``wingaero/examples/paper-wing.toml`` (also ``data/cases/``), read by :func:`load_paper_case`; the book's
+chapter "Assumptions and sensitivity" justifies them and shows how the results move.
+"""
+from dataclasses import dataclass, replace
+from functools import cached_property
+from importlib import resources
+import tomllib
+
+import numpy as np
+
+from .aerodynamics import Flow
+from .convergence import DEFAULT_TOLERANCE, certified_analysis
+from .materials import GRAPHITE_EPOXY, Ply
+from .section import LaminateSection
+from .checks import require_choice, require_positive
+from .wing import Store, Wing
+
+CASE_FILE = resources.files("wingaero") / "examples" / "paper-wing.toml"  # package data
+
+#: Store combinations of Figs. 4-5, 8-12 (Table 1: mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
+CONFIGURATIONS = ("clean", "wing store", "tip store", "wing and tip stores")
+#: flutter and divergence search limit of the paper-wing sweeps, as a speed parameter lambda = V / (b omega_h)
+LAMBDA_MAX = 150.0
+
+
+@dataclass(frozen=True)
+class PaperCase:
+    """Assumed geometry and flight condition of the paper's composite wing.
+
+    Parameters
+    ----------
+    semispan, chord, thickness : float  [m]
+    air_density : float  [kg/m^3]
+    store_radius_of_gyration : float  K_p of both stores, in chords [-]
+    ply_angle_sense : "clockwise" | "counter-clockwise"  the sense, in our axes (x1 aft,
+        x2 outboard, x3 up, seen from above), in which the paper's ply angle turns the
+        fibres away from the chordwise x1 axis. The paper's text says counter-clockwise;
+        its Figs. 6-10 are reproduced with clockwise, a mirror image (book, "Assumptions")
+    wing_store_mass, tip_store_mass : float  mu_W, mu_T [-]
+    wing_store_offset, tip_store_offset : float  epsilon_W, epsilon_T [-]
+    wing_store_position : float  eta_W [-]
+    tolerance : float  relative agreement of two successive discretizations asked of
+        every result (book, "Numerical checks")
+    """
+
+    semispan: float = 3.0
+    chord: float = 1.0
+    thickness: float = 0.03
+    air_density: float = 1.225
+    store_radius_of_gyration: float = 0.25
+    ply_angle_sense: str = "clockwise"
+    wing_store_mass: float = 0.3
+    tip_store_mass: float = 0.1
+    wing_store_offset: float = -0.4
+    tip_store_offset: float = -0.4
+    wing_store_position: float = 0.5
+    tolerance: float = DEFAULT_TOLERANCE
+
+    def __post_init__(self):
+        for name in ("semispan", "chord", "thickness", "air_density"):
+            require_positive(f"paper.{name}", getattr(self, name))
+        require_positive("paper.store_radius_of_gyration", self.store_radius_of_gyration, allow_zero=True)
+        require_choice("paper.ply_angle_sense", self.ply_angle_sense, ("clockwise", "counter-clockwise"))
+
+    def fibre_angle(self, phi):
+        """Our ply angle (counter-clockwise from x1) [deg] for the paper's angle ``phi`` [deg]."""
+        return -phi if self.ply_angle_sense == "clockwise" else phi
+
+    def wing(self, phi, sweep=0.0, configuration="clean", shear=True, warping="restrained"):
+        """The paper's single-ply graphite-epoxy wing at ply angle ``phi`` [deg] and ``sweep`` [deg]."""
+        require_choice("configuration", configuration, CONFIGURATIONS)
+        section = LaminateSection((Ply(GRAPHITE_EPOXY, self.fibre_angle(phi), self.thickness),),
+                                  transverse_shear=shear)
+        clean = Wing(self.semispan, self.chord, section, sweep=sweep, warping=warping)
+        m, K = clean.mass, self.store_radius_of_gyration * self.chord
+        stores = []
+        if configuration in ("wing store", "wing and tip stores"):
+            stores.append(Store(self.wing_store_position, self.wing_store_mass * m, self.wing_store_offset, K))
+        if configuration in ("tip store", "wing and tip stores"):
+            stores.append(Store(1.0, self.tip_store_mass * m, self.tip_store_offset, K))
+        return clean.with_(stores=tuple(stores))
+
+    @property
+    def flow(self):
+        return Flow(density=self.air_density)
+
+    @cached_property
+    def omega_h(self):
+        """omega_h: plunge (first bending) frequency of the clean wing at phi = 0, shear-deformable [rad/s].
+
+        At phi = 0 the single ply has no bending-twist coupling and its centre of
+        gravity lies on the elastic axis, so this mode is pure plunge. Certified to
+        ``tolerance``; computed once.
+        """
+        r = certified_analysis(self.wing(0.0), self.flow, 1.0, ("frequencies",), 1, tolerance=self.tolerance)
+        return float(2 * np.pi * r.values["natural_frequencies_hz"][0])
+
+    @property
+    def max_speed(self):
+        """Search limit of flutter and divergence: lambda = V / (b omega_h) = LAMBDA_MAX [m/s]."""
+        return LAMBDA_MAX * self.semichord * self.omega_h
+
+    def analysis(self, wing, quantities, count=3, pk_check=False):
+        """Certified results of one of the paper's wings (:func:`wingaero.convergence.certified_analysis`)."""
+        return certified_analysis(wing, self.flow, self.max_speed, quantities, count, tolerance=self.tolerance,
+                                  pk_check=pk_check, warn=False)
+
+    @property
+    def semichord(self):
+        return self.chord / 2
+
+
+def load_paper_case(path=CASE_FILE, **overrides):
+    """The assumed paper case from its TOML file, with optional overrides."""
+    with open(path, "rb") as fh:
+        data = tomllib.load(fh)
+    fields = {**data.get("geometry", {}), **data.get("flow", {}), **data.get("stores", {}),
+              **data.get("solution", {})}
+    return replace(PaperCase(**fields), **overrides)

@@ -1,0 +1,93 @@
+"""Figures drawn from the datasets (never from solver internals), with the paper's axes."""
+import matplotlib.pyplot as plt
+import numpy as np
+
+LINES = ["-", "--", "-.", ":"]
+
+
+def _finish(ax, xlabel, ylabel, title=None):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+
+
+def divergence_figure(ds):
+    """Fig. 2: (q_n)_D / (q_n)_D* vs ply angle; solid R = 81, dashed Kirchhoff."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colors = plt.cm.coolwarm(np.linspace(0, 1, ds.sizes["sweep"]))
+    for color, sweep in zip(colors, ds.sweep.values):
+        for style, theory in zip(("-", "--"), ds.theory.values):
+            y = ds.normalized_divergence_pressure.sel(sweep=sweep, theory=theory)
+            label = f"$\\Lambda$ = {sweep:g}°" + (", Kirchhoff" if style == "--" else ", R = 81")
+            ax.plot(ds.ply_angle, y, style, color=color, label=label)
+    ax.set_yscale("log")
+    ax.set_xlim(ds.ply_angle.min(), ds.ply_angle.max())
+    _finish(ax, "ply angle $\\varphi$ [deg]", "$(q_n)_D / (q_n)_D^*$")
+    ax.legend(fontsize="x-small", ncol=2)
+    return fig
+
+
+def frequency_figure(ds, by, select=None, title=None):
+    """Figs. 3-5: omega / omega_h of the three lowest modes vs ply angle, one line style per ``by``."""
+    sub = ds.sel(select or {})
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for style, value in zip(LINES, sub[by].values):
+        for color, mode in zip(("C0", "C1", "C2"), sub.mode.values):
+            y = sub.frequency_parameter.sel({by: value, "mode": mode})
+            ax.plot(sub.ply_angle, y, style, color=color, label=f"mode {mode}, {value}")
+    _finish(ax, "ply angle $\\varphi$ [deg]", "$\\Omega = \\omega / \\omega_h$", title)
+    ax.legend(fontsize="x-small", ncol=2)
+    return fig
+
+
+def flutter_figure(ds, variable, by, select=None, title=None, mark_modes=False, style_by=None):
+    """Figs. 6-9, 11-12: lambda_F or Omega_F vs ply angle, one colour per ``by``, one line style per ``style_by``."""
+    sub = ds.sel(select or {})
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    styles = sub[style_by].values if style_by else [None]
+    for i, value in enumerate(sub[by].values):
+        for j, style in enumerate(styles):
+            line = sub.sel({by: value, **({style_by: style} if style_by else {})})
+            label = f"{value:g}°" if np.issubdtype(sub[by].dtype, np.number) else str(value)
+            if style_by:
+                label += f", {style}"
+            y = line[variable]
+            ax.plot(sub.ply_angle, y, LINES[(j if style_by else i) % 4], color=f"C{i}", label=label)
+            if mark_modes:
+                third = line.flutter_mode == 3
+                ax.plot(sub.ply_angle[third], y[third], "o", ms=3, color=f"C{i}")
+    ylabel = {"flutter_speed_parameter": "$\\lambda_F = V_F / b\\omega_h$",
+              "flutter_frequency_parameter": "$\\Omega_F = \\omega_F / \\omega_h$"}[variable]
+    _finish(ax, "ply angle $\\varphi$ [deg]", ylabel, title)
+    if style_by:
+        ax.legend(fontsize="x-small", ncol=2)
+    return fig
+
+
+def damping_figure(ds, angles, configuration="tip store", modes=(2, 3)):
+    """Fig. 10: delta of modes 2 and 3 vs lambda at ply angles near the jump."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i, phi in enumerate(angles):
+        for style, mode in zip(("-", "--"), modes):
+            y = ds.delta.sel(ply_angle=phi, configuration=configuration, mode=mode)
+            ax.plot(ds.speed_parameter, y, style, color=f"C{i}", label=f"$\\varphi$ = {phi:g}°, mode {mode}")
+    ax.axhline(0.0, color="k", lw=0.8)
+    _finish(ax, "$\\lambda = V / b\\omega_h$", "$\\delta = \\mathrm{Re}(p) / \\omega_h$",
+            f"{configuration}, straight wing")
+    return fig
+
+
+def vg_figure(ds, modes=None):
+    """V-g and V-f of every tracked branch."""
+    modes = ds.mode.values if modes is None else modes
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
+    for mode in modes:
+        ax1.plot(ds.speed, ds.damping.sel(mode=mode), label=f"branch {mode}")
+        ax2.plot(ds.speed, ds.frequency.sel(mode=mode), label=f"branch {mode}")
+    ax1.axhline(0.0, color="k", lw=0.8)
+    _finish(ax1, "", "damping g")
+    _finish(ax2, "free-stream speed V [m/s]", "frequency [Hz]")
+    return fig
