@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 
-from .cases import EXAMPLES, CaseError, analyze, load_case
+from .cases import EXAMPLES, analyze, load_case
 
 
 class _Parser(argparse.ArgumentParser):

@@ -22,9 +22,8 @@ from .exact import ExactWing
 from .flutter import FlutterSystem
 from .convergence import DEFAULT_TOLERANCE, analysis, certified_analysis, certified_pk_sweep
 from .galerkin import Discretization, GalerkinModel
-from .paper import CONFIGURATIONS, LAMBDA_MAX, load_paper_case
+from .paper import CONFIGURATIONS, load_paper_case
 from .section import BeamSection
-from .static import divergence_pressure
 from .vibration import modes
 from .wing import Store, Wing
 
