@@ -15,6 +15,8 @@ dependencies:
   - nbclient
   - ipykernel
   - tqdm
+  - pandas
+  - pyyaml
   - pip
   - pip:
       - "jupyter-book>=1.0.4.post1,<2"
