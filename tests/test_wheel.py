@@ -1,6 +1,7 @@
 """The package as a user installs it: a wheel, outside the repository, runs the packaged examples."""
 import json
 from pathlib import Path
+import shutil
 import subprocess
 import sys
 
@@ -8,9 +9,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_wheel_installed_outside_the_repository_runs_the_examples(tmp_path):
-    dist, target, work = tmp_path / "dist", tmp_path / "site", tmp_path / "elsewhere"
+    dist, target, work, source = (tmp_path / n for n in ("dist", "site", "elsewhere", "source"))
     work.mkdir()
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w", str(dist), str(ROOT)],
+    # build from a copy of what the wheel is made of, so that the build leaves nothing in the checkout
+    shutil.copytree(ROOT / "wingaero", source / "wingaero", ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, source / name)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w", str(dist), str(source)],
                    check=True, timeout=600)
     wheel = next(dist.glob("wingaero-*.whl"))
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target),
