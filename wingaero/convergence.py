@@ -139,9 +139,7 @@ def _pk_speed(system, point):
     """The p-k flutter speed found from ``point`` on the same matrices (a consistency check), or None."""
     if point.speed is None:
         return None
-    mu, vec = system.k_eigen(np.array(point.reduced_frequency))
-    shape = vec[:, np.argmin(np.abs(mu - 1 / point.angular_frequency**2))]
-    return system.pk_flutter(point.speed, point.angular_frequency, shape)[0]
+    return system.pk_flutter(point.speed, point.angular_frequency, system.neutral_shape(point))[0]
 
 
 def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, discretization=None,

@@ -210,6 +210,11 @@ class FlutterSystem:
         return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed,
                             pk[0], pk[1], evaluations)
 
+    def neutral_shape(self, point):
+        """Shape of the k-method eigenvalue closest to the neutral one, 1 / omega^2, at ``point``'s k."""
+        mu, vec = self.k_eigen(np.array(point.reduced_frequency))
+        return vec[:, np.argmin(np.abs(mu - 1 / point.angular_frequency**2))]
+
     def flutter_near(self, guess, max_speed=1000.0):
         """The flutter point of ``guess`` (a nearby discretization's :class:`FlutterPoint`), found locally.
 
@@ -220,9 +225,8 @@ class FlutterSystem:
         result by less than the tolerance cannot reorder them except at a tie within
         that tolerance. Returns None when no root is bracketed (the caller then searches).
         """
-        k0, w0 = guess.reduced_frequency, guess.angular_frequency
-        mu, vec = self.k_eigen(np.array(k0))
-        ref = vec[:, np.argmin(np.abs(mu - 1 / w0**2))]
+        k0 = guess.reduced_frequency
+        ref = self.neutral_shape(guess)
         evaluations = 1
         for width in (1e-3, 1e-2, 5e-2):
             kf, wf, v, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
