@@ -13,7 +13,9 @@ from wingaero.flutter import FlutterSystem
 from wingaero.galerkin import Discretization
 from wingaero.paper import load_paper_case
 from wingaero.convergence import certified_analysis
-from wingaero.studies import ply_angles, _flutter, parallel_map, goland_wing
+from wingaero.engine import Engine
+from wingaero.studies import goland_wing
+from wingaero.studies.common import _flutter, ply_angles
 from wingaero.aerodynamics import Flow
 
 
@@ -62,20 +64,20 @@ def main():
     angles = ply_angles(False)
     grid = [(case, p, 0.0, "clean", True) for p in angles]
     t = time.perf_counter()
-    parallel_map(_flutter, grid, 1)
+    Engine(1).map(_flutter, grid)
     print(f"181-ply-angle certified flutter sweep, 1 process: {time.perf_counter() - t:.1f} s")
     big = [(case, p, s, "clean", True) for p in angles for s in (0.0, 15.0, 30.0, 45.0)]
     times = {}
     for jobs in (1, 2):
         t = time.perf_counter()
-        parallel_map(_flutter, big, jobs)
+        Engine(jobs).map(_flutter, big)
         times[jobs] = time.perf_counter() - t
         print(f"724-point flutter sweep (181 ply angles x 4 sweeps), {jobs} process(es): {times[jobs]:.1f} s")
     print(f"  parallel speed-up on 2 cores: {times[1] / times[2]:.2f}")
     for size in (45, 91, 181):
         sub = grid[:: 181 // size][:size]
         t = time.perf_counter()
-        parallel_map(_flutter, sub, 1)
+        Engine(1).map(_flutter, sub)
         print(f"  sweep of {len(sub)} points, 1 process: {time.perf_counter() - t:.2f} s")
 
 

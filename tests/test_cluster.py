@@ -6,8 +6,10 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 from wingaero.cluster import flutter_sweep  # noqa: E402
+from wingaero.engine import Engine, open_engine  # noqa: E402
 from wingaero.paper import load_paper_case  # noqa: E402
-from wingaero.studies import _flutter, fig03_warping, parallel_map  # noqa: E402
+from wingaero.studies.common import _flutter  # noqa: E402
+from wingaero.studies.figures import fig03_warping  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -23,13 +25,24 @@ def test_xarray_dask_sweep_matches_the_process_pool(client):
     ds = flutter_sweep(case, angles, sweeps, chunk=2)
     assert ds.flutter_speed.chunks is not None  # lazy, on dask
     ds = ds.compute()
-    pool = parallel_map(_flutter, [(case, p, s, "clean", True) for p in angles for s in sweeps], 2)
+    pool = Engine(2).map(_flutter, [(case, p, s, "clean", True) for p in angles for s in sweeps])
     np.testing.assert_array_equal(ds.flutter_speed.values, np.reshape([r["speed"] for r in pool], (3, 2)))
     np.testing.assert_array_equal(ds.flutter_mode.values, np.reshape([r["mode"] for r in pool], (3, 2)))
 
 
-def test_study_on_the_dask_engine_is_identical(client, monkeypatch):
-    local = fig03_warping(fast=True, jobs=2)
-    monkeypatch.setenv("WINGAERO_ENGINE", "dask")
-    remote = fig03_warping(fast=True)
+def test_study_on_the_dask_engine_is_identical(client):
+    local = fig03_warping(fast=True, engine=Engine(2))
+    remote = fig03_warping(fast=True, engine=Engine(client=client))
     np.testing.assert_array_equal(remote.angular_frequency.values, local.angular_frequency.values)
+
+
+def test_open_engine_closes_the_cluster_it_opens():
+    with open_engine(jobs=1, dask="local") as engine:
+        client = engine.client
+        assert engine.map(abs, [-1, 2, -3]) == [1, 2, 3]
+    assert client.status == "closed"
+
+
+def test_engine_refuses_a_bad_job_count():
+    with pytest.raises(ValueError, match="jobs"):
+        Engine(0)

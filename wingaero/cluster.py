@@ -2,8 +2,8 @@
 
 Two ways, both giving results identical to the local process pool:
 
-* ``dask_map(func, items)`` runs :func:`wingaero.studies.parallel_map`'s work on the
-  active ``distributed.Client`` (``wingaero reproduce --dask ADDRESS`` uses it);
+* every study and sweep takes an engine: ``wingaero.engine.open_engine(dask=ADDRESS)`` runs
+  its grid points on a cluster (``wingaero reproduce --dask ADDRESS`` uses it);
 * :func:`flutter_sweep` expresses a ply-angle x sweep-angle flutter sweep with xarray
   and dask arrays, evaluated lazily by whatever scheduler is active.
 
@@ -20,16 +20,10 @@ Example::
 import numpy as np
 import xarray as xr
 
-
-def dask_map(func, items):
-    """``[func(i) for i in items]`` on the active dask.distributed client, in order."""
-    from distributed import get_client
-    client = get_client()
-    return client.gather(client.map(func, list(items), pure=False))
+from .studies.common import _flutter
 
 
 def _flutter_cell(phi, sweep, case, configuration, shear):
-    from .studies import _flutter
     r = _flutter((case, float(phi), float(sweep), configuration, shear))
     return np.array([r[k] for k in ("speed", "angular_frequency", "reduced_frequency", "mode", "pk_speed")], dtype=float)
 

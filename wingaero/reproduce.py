@@ -3,11 +3,13 @@
 Each dataset is computed by its function in :mod:`wingaero.studies`, written
 atomically, and compared with the file it replaces.
 """
+import importlib.util
 import os
 import sys
 import time
 
 from . import datasets
+from .engine import open_engine
 from .studies import STUDIES
 
 
@@ -16,11 +18,12 @@ def fast_mode():
     return os.environ.get("WINGAERO_FAST", "0") == "1"
 
 
-def generate(name, fast=None, jobs=None, directory=None):
-    """Compute dataset ``name``, write it to the data directory and return it."""
+def generate(name, fast=None, engine=None, directory=None):
+    """Compute dataset ``name`` (on ``engine``, default local processes), write it to the data directory
+    and return it."""
     if name not in STUDIES:
         raise ValueError(f"dataset: must be one of {', '.join(STUDIES)} (got {name!r})")
-    ds = STUDIES[name](fast=fast_mode() if fast is None else fast, jobs=jobs)
+    ds = STUDIES[name](fast=fast_mode() if fast is None else fast, engine=engine)
     datasets.write(ds, name, directory)
     return ds
 
@@ -31,6 +34,19 @@ def load(name, directory=None):
     if (directory / f"{name}.nc").exists():
         return datasets.read(name, directory)
     return generate(name, directory=directory)
+
+
+def _regenerate(name, fast, engine, directory):
+    """Compute one dataset and return (name, seconds, its largest relative change against the file it replaces)."""
+    previous = datasets.read(name, directory) if (directory / f"{name}.nc").exists() else None
+    start = time.perf_counter()
+    ds = generate(name, fast=fast, engine=engine, directory=directory)
+    seconds = time.perf_counter() - start
+    print(f"{name}: {seconds:.1f} s", file=sys.stderr)
+    if previous is None:
+        return name, f"{seconds:.1f}", "new"
+    worst = datasets.largest_change(ds, previous)
+    return name, f"{seconds:.1f}", f"{max(worst.values(), default=0.0):.2e}"
 
 
 def run(args):
@@ -44,25 +60,13 @@ def run(args):
         return 2
     # coarse grids never replace the committed full-resolution files: they go to a folder of their own
     directory = datasets.data_dir() / "fast" if args.fast else datasets.data_dir()
-    if args.dask:
-        from distributed import Client, LocalCluster
-        cluster = LocalCluster(n_workers=args.jobs or 2, threads_per_worker=1) if args.dask == "local" else args.dask
-        client = Client(cluster)
-        os.environ["WINGAERO_ENGINE"] = "dask"
-        print(f"dask scheduler: {client.scheduler.address}", file=sys.stderr)
-    rows = []
-    for name in names:
-        previous = datasets.read(name, directory) if (directory / f"{name}.nc").exists() else None
-        start = time.perf_counter()
-        ds = generate(name, fast=args.fast, jobs=args.jobs, directory=directory)
-        seconds = time.perf_counter() - start
-        if previous is None:
-            change = "new"
-        else:
-            worst = datasets.largest_change(ds, previous)
-            change = f"{max(worst.values(), default=0.0):.2e}"
-        rows.append((name, f"{seconds:.1f}", change))
-        print(f"{name}: {seconds:.1f} s", file=sys.stderr)
+    if args.dask and importlib.util.find_spec("distributed") is None:
+        print("wingaero: --dask: needs the dask extra (pip install 'wingaero[dask]')", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        if args.dask:
+            print(f"dask scheduler: {engine.client.scheduler.address}", file=sys.stderr)
+        rows = [_regenerate(name, args.fast, engine, directory) for name in names]
     print(f"datasets written to {directory}", file=sys.stderr)
     width = max(len(r[0]) for r in rows)
     print(f"{'dataset':<{width}}  seconds  largest relative change")

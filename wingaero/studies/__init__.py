@@ -1,0 +1,32 @@
+"""The parameter sweeps behind every dataset in ``data/``: one function per dataset.
+
+Each function takes ``fast`` (a subset of the full grid: every coordinate of the fast grid
+is on the full grid, so a fast run can be checked against the committed file) and
+``engine`` (:class:`wingaero.engine.Engine`: where the grid points run; default, a local
+process pool on every core), and returns a finalized :class:`xarray.Dataset`.
+
+``figures`` holds the paper's Figs. 2-12 and the sensitivity study, ``validation`` Goland's
+wing, the tip weights and the interior stores against the exact solutions, ``numerical``
+the convergence and conditioning checks. :data:`STUDIES` is the one registry of them.
+"""
+from . import figures, numerical, validation
+from .validation import TIP_GYRATION, goland_wing
+
+__all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "figures", "numerical", "validation"]
+
+#: dataset name (cited: stable) -> the function that computes it, in the order ``reproduce`` runs them
+STUDIES = {
+    "goland_vg": validation.goland_vg,
+    "goland_convergence": validation.goland_convergence,
+    "tip_weight": validation.tip_weight,
+    "interior_stores": validation.interior_stores,
+    "fig02_divergence": figures.fig02_divergence,
+    "fig03_warping": figures.fig03_warping,
+    "fig04_05_store_frequencies": figures.fig04_05_store_frequencies,
+    "fig06_07_clean_flutter": figures.fig06_07_clean_flutter,
+    "fig08_09_store_flutter": figures.fig08_09_store_flutter,
+    "fig10_hump": figures.fig10_hump,
+    "fig11_12_store_flutter": figures.fig11_12_store_flutter,
+    "numerical_checks": numerical.numerical_checks,
+    "sensitivity": figures.sensitivity,
+}

@@ -1,0 +1,204 @@
+"""The paper's Figs. 2-12 as datasets, and the sensitivity of their landmarks to the assumed wing."""
+from dataclasses import asdict, replace
+
+import numpy as np
+import xarray as xr
+
+from ..convergence import certified_pk_sweep
+from ..datasets import finalize
+from ..paper import CONFIGURATIONS, load_paper_case
+from .common import (THEORIES, _certification, _collect, _coord, _divergence, _flutter, _flutter_variables,
+                     _frequencies, _paper_parameters, _var, engine_map, ply_angles)
+
+def fig02_divergence(fast=False, engine=None, case=None):
+    """Fig. 2: normalised divergence pressure vs ply angle, swept back / straight / swept forward.
+
+    A root above the search limit (``case.max_speed``) is reported as none, like flutter.
+    """
+    case = case or load_paper_case()
+    phis = ply_angles(fast)
+    sweeps = np.array([-30.0, -15.0, 0.0, 15.0, 30.0])
+    grid = [(case, p, s, sh) for p in phis for s in sweeps for sh in (True, False)]
+    out = engine_map(engine, _divergence, grid, "Fig. 2")
+    q = _collect(out, "pressure", (phis.size, sweeps.size, 2))
+    q_ref = _divergence((case, 0.0, 0.0, True))["pressure"]
+    dims = ("ply_angle", "sweep", "theory")
+    speed = np.sqrt(2 * q / case.air_density) / np.cos(np.radians(sweeps))[None, :, None]
+    cert = {"comment": "NaN where has_divergence = 0", "discretization_error": max(o["error"] for o in out)}
+    ds = xr.Dataset(
+        {"divergence_pressure": _var(dims, q, "Pa", "normal dynamic pressure at divergence (q_n)_D", **cert),
+         "normalized_divergence_pressure": _var(dims, q / q_ref, "1", "(q_n)_D / (q_n)_D at Lambda = phi = 0 (shear)",
+                                                **cert),
+         "divergence_speed": _var(dims, speed, "m s-1", "free-stream divergence speed", **cert),
+         "has_divergence": _var(dims, np.isfinite(q).astype(np.int8), "1",
+                                "1 where a real positive root exists below the search limit")},
+        coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+                "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
+                "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
+    ds.attrs.update(_certification(out, case.tolerance))
+    return finalize(ds, "Fig. 2: divergence vs ply angle", _paper_parameters(case, reference_pressure_pa=q_ref),
+                    "Divergence of the paper wing (strip theory, Eqs. 12-14) for swept and straight wings.")
+
+
+def _frequency_dataset(case, grid, shape, dims, coords, title, engine):
+    out = engine_map(engine, _frequencies, grid, title)
+    w = _collect(out, "omega", shape + (3,))
+    cert = {"discretization_error": max(o["error"] for o in out)}
+    ds = xr.Dataset(
+        {"angular_frequency": _var(dims, w, "rad s-1", "natural circular frequency", **cert),
+         "frequency_parameter": _var(dims, w / case.omega_h, "1", "omega / omega_h", **cert)},
+        coords={**coords, "mode": _coord("mode", [1, 2, 3], "1", "mode number, by frequency")})
+    ds.attrs.update(_certification(out, case.tolerance))
+    return finalize(ds, title, _paper_parameters(case))
+
+
+def fig03_warping(fast=False, engine=None, case=None):
+    """Fig. 3: the three lowest frequencies with free and restrained warping, straight clean wing."""
+    case = case or load_paper_case()
+    phis = ply_angles(fast)
+    warpings = ["free", "restrained"]
+    grid = [(case, p, 0.0, "clean", w, 3) for p in phis for w in warpings]
+    coords = {"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+              "warping": _coord("warping", warpings, "1", "root warping condition")}
+    return _frequency_dataset(case, grid, (phis.size, 2), ("ply_angle", "warping", "mode"), coords,
+                              "Fig. 3: warping restraint and frequencies", engine)
+
+
+def fig04_05_store_frequencies(fast=False, engine=None, case=None):
+    """Figs. 4-5: the three lowest frequencies for each store combination, Lambda = 0 and 45 deg."""
+    case = case or load_paper_case()
+    phis = ply_angles(fast)
+    sweeps = np.array([0.0, 45.0])
+    grid = [(case, p, s, c, "restrained", 3) for p in phis for s in sweeps for c in CONFIGURATIONS]
+    coords = {"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+              "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda"),
+              "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")}
+    return _frequency_dataset(case, grid, (phis.size, 2, len(CONFIGURATIONS)),
+                              ("ply_angle", "sweep", "configuration", "mode"), coords,
+                              "Figs. 4-5: stores and frequencies", engine)
+
+
+def _flutter_sweep(case, phis, sweeps, configurations, theories, engine, desc):
+    grid = [(case, p, s, c, t == THEORIES[0]) for p in phis for s in sweeps for c in configurations for t in theories]
+    return engine_map(engine, _flutter, grid, desc)
+
+
+def fig06_07_clean_flutter(fast=False, engine=None, case=None):
+    """Figs. 6-7: clean-wing flutter speed and frequency vs ply angle for several sweep angles."""
+    case = case or load_paper_case()
+    phis = ply_angles(fast)
+    sweeps = np.array([0.0, 15.0, 30.0, 45.0])
+    res = _flutter_sweep(case, phis, sweeps, ["clean"], THEORIES, engine, "Figs. 6-7")
+    dims = ("ply_angle", "sweep", "theory")
+    ds = xr.Dataset(_flutter_variables(res, dims, (phis.size, sweeps.size, 2), case),
+                    coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+                            "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
+                            "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
+    ds.attrs.update(_certification(res, case.tolerance))
+    return finalize(ds, "Figs. 6-7: clean-wing flutter", _paper_parameters(case, max_speed_m_s=case.max_speed))
+
+
+def _store_flutter(fast, engine, case, sweep, title):
+    case = case or load_paper_case()
+    phis = ply_angles(fast)
+    res = _flutter_sweep(case, phis, [sweep], CONFIGURATIONS, THEORIES[:1], engine, title)
+    dims = ("ply_angle", "configuration")
+    ds = xr.Dataset(_flutter_variables(res, dims, (phis.size, len(CONFIGURATIONS)), case),
+                    coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+                            "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")})
+    ds.attrs["sweep_deg"] = sweep
+    ds.attrs.update(_certification(res, case.tolerance))
+    return finalize(ds, title, _paper_parameters(case, max_speed_m_s=case.max_speed, sweep_deg=sweep))
+
+
+def fig08_09_store_flutter(fast=False, engine=None, case=None):
+    """Figs. 8-9: flutter of the straight wing with each store combination."""
+    return _store_flutter(fast, engine, case, 0.0, "Figs. 8-9: store flutter, straight wing")
+
+
+def fig11_12_store_flutter(fast=False, engine=None, case=None):
+    """Figs. 11-12: flutter of the 45-deg swept-back wing with each store combination."""
+    return _store_flutter(fast, engine, case, 45.0, "Figs. 11-12: store flutter, 45 deg swept back")
+
+
+def _damping_curves(args):
+    case, phi, configuration, speeds = args
+    system, p, error, ok = certified_pk_sweep(case.wing(phi, 0.0, configuration), case.flow, speeds, case.tolerance)
+    # the error is relative to the wing's own lowest frequency; the dataset's unit is omega_h
+    error *= system.omega_vacuum[0] / case.omega_h
+    return {"re": p.real, "im": p.imag, "error": error, "terms": system.model.discretization.terms,
+            "converged": error <= case.tolerance}
+
+
+def fig10_hump(fast=False, engine=None, case=None):
+    """Fig. 10: damping of the lowest branches vs lambda near the flutter-boundary jump (tip store)."""
+    case = case or load_paper_case()
+    phis = ply_angles(fast, 1.0, 5.0, 0.0, 20.0)
+    lam = np.arange(0.5, 80.0 + 1e-9, 2.0 if fast else 0.5)
+    speeds = lam * case.semichord * case.omega_h
+    configurations = ["clean", "tip store"]
+    grid = [(case, p, c, speeds) for p in phis for c in configurations]
+    out = engine_map(engine, _damping_curves, grid, "Fig. 10")
+    shape = (phis.size, 2, lam.size, 4)
+    re, im = _collect(out, "re", shape), _collect(out, "im", shape)
+    wh = case.omega_h
+    dims = ("ply_angle", "configuration", "speed_parameter", "mode")
+    err = {"discretization_error": max(o["error"] for o in out),
+           "comment": "discretization_error: absolute, in units of omega_h"}
+    ds = xr.Dataset(
+        {"delta": _var(dims, re / wh, "1", "delta = Re(p) / omega_h, positive unstable (p-k)", **err),
+         "frequency_parameter": _var(dims, im / wh, "1", "Omega = Im(p) / omega_h (p-k)", **err)},
+        coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+                "configuration": _coord("configuration", configurations, "1", "external stores"),
+                "speed_parameter": _coord("speed_parameter", lam, "1", "lambda = V / (b omega_h)"),
+                "mode": _coord("mode", [1, 2, 3, 4], "1", "branch, numbered by in-vacuo frequency")})
+    ds.attrs.update(_certification(out, case.tolerance))
+    return finalize(ds, "Fig. 10: damping near the flutter-boundary jump", _paper_parameters(case))
+
+
+
+
+#: One-at-a-time changes to the assumed paper wing (data/cases/paper-wing.toml).
+SENSITIVITY = {
+    "baseline": {},
+    "thickness 0.02 m": {"thickness": 0.02},
+    "thickness 0.04 m": {"thickness": 0.04},
+    "semispan 2.5 m (AR 5)": {"semispan": 2.5},
+    "semispan 4 m (AR 8)": {"semispan": 4.0},
+    "air density 0.6 kg/m3": {"air_density": 0.6},
+    "K_p 0.1 c": {"store_radius_of_gyration": 0.1},
+    "K_p 0.4 c": {"store_radius_of_gyration": 0.4},
+    "ply angle counter-clockwise": {"ply_angle_sense": "counter-clockwise"},
+}
+CONDITIONS = (("clean, R = 81", 0.0, "clean", True), ("clean, Kirchhoff", 0.0, "clean", False),
+              ("tip store, straight", 0.0, "tip store", True), ("tip store, 45 deg", 45.0, "tip store", True))
+
+
+def _sensitivity_point(args):
+    case, phi, sweep, configuration, shear = args
+    return _flutter((case, phi, sweep, configuration, shear))
+
+
+def sensitivity(fast=False, engine=None):
+    """The paper's landmarks under one-at-a-time changes of the assumed geometry and flow."""
+    base = load_paper_case()
+    phis = ply_angles(fast, 5.0, 15.0, 0.0, 90.0)
+    variants = list(SENSITIVITY)
+    cases = [replace(base, **SENSITIVITY[v]) for v in variants]
+    grid = [(c, p, s, conf, sh) for c in cases for p in phis for (_, s, conf, sh) in CONDITIONS]
+    out = engine_map(engine, _sensitivity_point, grid, "sensitivity")
+    shape = (len(variants), phis.size, len(CONDITIONS))
+    scale = np.array([c.semichord * c.omega_h for c in cases])[:, None, None]
+    dims = ("variant", "ply_angle", "condition")
+    ds = xr.Dataset(
+        {"flutter_speed_parameter": _var(dims, _collect(out, "speed", shape) / scale, "1",
+                                         "lambda_F = V_F / (b omega_h)", comment="NaN: no flutter below the search limit",
+                                         discretization_error=max(o["error"] for o in out)),
+         "flutter_mode": _var(dims, _collect(out, "mode", shape, np.int16), "1", "critical branch (0: none)"),
+         "omega_h": _var(("variant",), [c.omega_h for c in cases], "rad s-1", "omega_h of each variant")},
+        coords={"variant": _coord("variant", variants, "1", "change to the assumed paper wing"),
+                "ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
+                "condition": _coord("condition", [c[0] for c in CONDITIONS], "1", "stores, sweep and theory")})
+    ds.attrs.update(_certification(out, base.tolerance))
+    return finalize(ds, "Sensitivity of the paper's landmarks to the assumed wing",
+                    {"baseline": asdict(base), "variants": SENSITIVITY})
