@@ -96,6 +96,14 @@ BAD = [
     ("[solution]", "[[stores]]\nposition = 0.0\nmass = 10.0\n[solution]", "stores[1].position"),
     ("[solution]", "[[stores]]\nposition = 0.5\nmass = -1.0\n[solution]", "stores[1].mass"),
     ("[solution]", "[[stores]]\nmass = 1.0\n[solution]", "stores[1].position"),
+    ("[solution]", "[[stores]]\nposition = 0.5\n[solution]", "stores[1]: give exactly one of mass"),
+    ("[solution]", "[[stores]]\nposition = 0.5\nmass = 1.0\nmass_ratio = 0.1\n[solution]", "stores[1]: give exactly one"),
+    ("[solution]", "[[stores]]\nposition = 0.5\nmass_ratio = -0.1\n[solution]", "stores[1].mass_ratio"),
+    ("[solution]", "[[configurations]]\nstores = []\n[solution]", "configurations[1].name"),
+    ("[solution]", '[[configurations]]\nname = "a"\n[[configurations]]\nname = "a"\n[solution]', "configurations[2].name"),
+    ("[solution]", '[[configurations]]\nname = "a"\n[[configurations.stores]]\nposition = 2.0\nmass = 1.0\n[solution]',
+     "configurations[1].stores[1].position"),
+    ("[solution]", '[paper]\nply_angle_sense = "up"\n[solution]', "paper.ply_angle_sense"),
 ]
 
 
@@ -158,3 +166,53 @@ def test_every_path_problem_exits_2_with_one_line(tmp_path, kind):
     assert res.returncode == 2 and res.stdout == ""
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
     assert str(path) in res.stderr
+
+
+def test_configurations_carry_the_top_level_stores_and_report_each():
+    """[[configurations]]: the top-level keys are the case's own wing; each configuration adds its stores
+    to the top-level ones; mass_ratio is a store's mass over the clean wing's."""
+    from wingaero.cases import analyze, load_case, parse_case
+    import tomllib
+    data = tomllib.loads(GOLAND + """
+[[stores]]
+position = 1.0
+mass_ratio = 0.1
+cg_offset = 0.1
+[[configurations]]
+name = "as is"
+[[configurations]]
+name = "with a pylon store"
+  [[configurations.stores]]
+  position = 0.6
+  mass_ratio = 0.2
+""")
+    case = parse_case(data)
+    wing = load_case(ROOT / "data/cases/goland.toml").wing
+    assert case.wing.stores[0].mass == pytest.approx(0.1 * wing.mass, rel=1e-15)
+    names = dict(case.configurations)
+    assert len(names["with a pylon store"].stores) == 2 and names["as is"].stores == case.wing.stores
+    out = analyze(case, frequencies=3)
+    assert set(out["configurations"]) == {"as is", "with a pylon store"}
+    assert out["configurations"]["as is"] == {k: v for k, v in out.items() if k not in ("title", "configurations")}
+    pylon = out["configurations"]["with a pylon store"]
+    assert pylon["natural_frequencies_hz"][0] < out["natural_frequencies_hz"][0]  # more mass, same stiffness
+    assert pylon["discretization"]["element_breaks"] == [0.0, 0.6, 1.0]
+
+
+def test_the_paper_wing_is_an_ordinary_case_file():
+    """paper-wing.toml is read by analyze and by wingaero.paper alike: its fields are the PaperCase defaults."""
+    from wingaero.paper import CONFIGURATIONS, PaperCase, load_paper_case
+    res = run("analyze", "paper-wing", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert list(out["configurations"]) == list(CONFIGURATIONS)
+    assert load_paper_case() == PaperCase()
+    # each configuration is the wing wingaero.paper builds at phi = 0, and analyze's numbers are its own
+    from wingaero.cases import load_case
+    for name, wing in load_case("paper-wing").configurations:
+        assert wing == PaperCase().wing(0.0, configuration=name)
+    from wingaero.convergence import certified_analysis
+    r = certified_analysis(PaperCase().wing(0.0, configuration="tip store"), PaperCase().flow, 500.0, ("flutter",))
+    # two certified answers (different reported sets refine differently): within twice the tolerance
+    assert out["configurations"]["tip store"]["flutter_speed_m_s"] == pytest.approx(r.values["flutter_speed_m_s"],
+                                                                                      rel=2e-6)

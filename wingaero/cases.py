@@ -27,7 +27,7 @@ class CaseError(ValueError):
 
 
 _TOP = {"title": False, "geometry": True, "section": True, "materials": False, "stores": False,
-        "flow": False, "solution": False}
+        "configurations": False, "flow": False, "solution": False, "paper": False}
 _GEOMETRY = {"semispan": True, "chord": True, "sweep": False}
 _BEAM = {"model": True, "bending_stiffness": True, "torsional_stiffness": True,
          "coupling_stiffness": False, "warping_stiffness": False, "mass_per_length": True,
@@ -36,7 +36,10 @@ _LAMINATE = {"model": True, "plies": True, "transverse_shear": False, "warping":
              "chordwise": False, "shear_correction": False}
 _PLY = {"material": True, "angle": True, "thickness": True}
 _MATERIAL = {"E1": True, "E2": True, "G12": True, "G13": True, "G23": False, "nu12": True, "density": True}
-_STORE = {"position": True, "mass": True, "cg_offset": False, "radius_of_gyration": False}
+_STORE = {"position": True, "mass": False, "mass_ratio": False, "cg_offset": False, "radius_of_gyration": False}
+_CONFIGURATION = {"name": True, "stores": False}
+#: the paper's own conventions, for a case that reproduces it (read by wingaero.paper; analyze ignores them)
+_PAPER = {"ply_angle_sense": True}
 _FLOW = {"density": False, "lift_curve_slope": False, "theodorsen": False,
          "aerodynamic_center": False, "swept_apparent_mass": False}
 _SOLUTION = {"terms": False, "basis": False, "elements": False, "tolerance": False, "max_speed": False}
@@ -125,6 +128,46 @@ def _flow(data):
     return Flow(**kw)
 
 
+def _stores(stores, where, wing):
+    """The stores of ``[[<where>]]``; ``mass_ratio`` is a store's mass over the clean wing's."""
+    if not isinstance(stores, list):
+        raise CaseError(f"{where}: must be an array of tables ([[{where}]])")
+    out = []
+    for i, s in enumerate(stores, 1):
+        name = f"{where}[{i}]"
+        _table(s, name, _STORE)
+        if ("mass" in s) == ("mass_ratio" in s):
+            raise CaseError(f"{name}: give exactly one of mass [kg] and mass_ratio (store mass / wing mass)")
+        kw = _kwargs(s, name, _STORE, skip=("mass_ratio",))
+        if "mass_ratio" in s:
+            ratio = _number(s["mass_ratio"], f"{name}.mass_ratio")
+            if not 0 <= ratio <= 1e3:
+                raise CaseError(f"{name}.mass_ratio: must be in [0, 1e3] (got {ratio:g})")
+            kw["mass"] = ratio * wing.mass
+        try:
+            out.append(Store(**kw))
+        except ValueError as err:
+            raise CaseError(str(err).replace("stores.", f"{name}.")) from None
+    return tuple(out)
+
+
+def _configurations(data, wing, carried):
+    """(name, wing) of each ``[[configurations]]``: its own stores and the top-level ones it carries."""
+    if not isinstance(data, list):
+        raise CaseError("configurations: must be an array of tables ([[configurations]])")
+    out = {}
+    for i, c in enumerate(data, 1):
+        _table(c, f"configurations[{i}]", _CONFIGURATION)
+        name = c["name"]
+        if not isinstance(name, str) or not name.strip():
+            raise CaseError(f"configurations[{i}].name: must be a non-empty string")
+        if name in out:
+            raise CaseError(f"configurations[{i}].name: {name!r} is already the name of another configuration")
+        own = _stores(c.get("stores", []), f"configurations[{i}].stores", wing)
+        out[name] = wing.with_(stores=carried + own)
+    return tuple(out.items())
+
+
 @dataclass(frozen=True)
 class Case:
     """A parsed case file."""
@@ -136,6 +179,7 @@ class Case:
     max_speed: float = 1000.0
     tolerance: float = DEFAULT_TOLERANCE
     fixed_terms: bool = False  # solution.terms given: that discretization, with its error estimate
+    configurations: tuple = ()  # (name, Wing) of each [[configurations]]
 
 
 def parse_case(data):
@@ -148,20 +192,13 @@ def parse_case(data):
             raise CaseError("materials: must be a table of material tables")
         section, warping = _section(_table(data["section"], "section", dict.fromkeys({**_BEAM, **_LAMINATE}, False)),
                                     materials)
-        stores = data.get("stores", [])
-        if not isinstance(stores, list):
-            raise CaseError("stores: must be an array of tables ([[stores]])")
-        store_list = []
-        for i, s in enumerate(stores, 1):
-            _table(s, f"stores[{i}]", _STORE)
-            try:
-                store_list.append(Store(**_kwargs(s, f"stores[{i}]", _STORE)))
-            except CaseError:
-                raise
-            except ValueError as err:
-                raise CaseError(str(err).replace("stores.", f"stores[{i}].")) from None
-        wing = Wing(**_kwargs(geometry, "geometry", _GEOMETRY), section=section,
-                    stores=tuple(store_list), warping=warping)
+        clean = Wing(**_kwargs(geometry, "geometry", _GEOMETRY), section=section, warping=warping)
+        wing = clean.with_(stores=_stores(data.get("stores", []), "stores", clean))
+        configurations = _configurations(data.get("configurations", []), clean, wing.stores)
+        paper = _table(data.get("paper", {"ply_angle_sense": "counter-clockwise"}), "paper", _PAPER)
+        if paper["ply_angle_sense"] not in ("clockwise", "counter-clockwise"):
+            raise CaseError(f"paper.ply_angle_sense: must be 'clockwise' or 'counter-clockwise' "
+                            f"(got {paper['ply_angle_sense']!r})")
         flow = _flow(data.get("flow", {}))
         solution = _table(data.get("solution", {}), "solution", _SOLUTION)
         fixed = "terms" in solution
@@ -176,7 +213,7 @@ def parse_case(data):
         title = data.get("title", "untitled")
         if not isinstance(title, str):
             raise CaseError("title: must be a string")
-        return Case(title, wing, flow, disc, max_speed, tolerance, fixed)
+        return Case(title, wing, flow, disc, max_speed, tolerance, fixed, configurations)
     except CaseError:
         raise
     except ValueError as err:
@@ -190,8 +227,8 @@ MAX_CASE_BYTES = 1 << 20
 
 
 #: the packaged example cases, by name (wingaero/examples/NAME.toml, also data/cases/ in a checkout);
-#: paper-wing.toml is not among them: it holds the assumptions of wingaero.paper, not a case
-EXAMPLES = ("goland", "graphite-epoxy-plate")
+#: paper-wing holds the assumed wing of the paper's figures, read by wingaero.paper
+EXAMPLES = ("goland", "graphite-epoxy-plate", "paper-wing")
 
 
 def example(name):
@@ -240,14 +277,9 @@ def _error(e):
     return values if e.ndim else values[0]
 
 
-def analyze(case, frequencies=8):
-    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V).
-
-    Certified: unless the case fixes ``solution.terms``, the discretization is refined
-    until two successive ones agree within ``solution.tolerance`` on every reported
-    number; ``discretization_error`` holds the estimated relative error of each.
-    """
-    wing, flow = case.wing, case.flow
+def _results(case, wing, frequencies):
+    """The standard results of one wing of a case (every key of :func:`analyze` but title and configurations)."""
+    flow = case.flow
     r = certified_analysis(wing, flow, case.max_speed, count=frequencies, discretization=case.discretization,
                            tolerance=case.tolerance, fixed=case.fixed_terms)
     v = r.values
@@ -257,7 +289,6 @@ def analyze(case, frequencies=8):
         raise FloatingPointError("a result is not finite")
     d = r.discretization
     return {
-        "title": case.title,
         "natural_frequencies_hz": [float(f) for f in v["natural_frequencies_hz"]],
         "divergence_speed_m_s": _clean(v["divergence_speed_m_s"]),
         "divergence_dynamic_pressure_pa": _clean(v["divergence_dynamic_pressure_pa"]),
@@ -273,3 +304,18 @@ def analyze(case, frequencies=8):
                            "element_breaks": [float(x) for x in (element_breaks(wing) if d.elements == "stores" else (0.0, 1.0))],
                            "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged},
     }
+
+
+def analyze(case, frequencies=8):
+    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V).
+
+    Certified: unless the case fixes ``solution.terms``, the discretization is refined
+    until two successive ones agree within ``solution.tolerance`` on every reported
+    number; ``discretization_error`` holds the estimated relative error of each. The
+    top-level keys are those of the wing with its top-level stores; a case with
+    ``[[configurations]]`` adds ``configurations``: name -> the same keys for each.
+    """
+    out = {"title": case.title, **_results(case, case.wing, frequencies)}
+    if case.configurations:
+        out["configurations"] = {name: _results(case, wing, frequencies) for name, wing in case.configurations}
+    return out

@@ -17,10 +17,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"wingaero: {message}\n")
 
 
-def _summary(res):
+def _wing_summary(res):
     err = res["discretization_error"]
     d = res["discretization"]
-    lines = [res["title"], "natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in res["natural_frequencies_hz"])]
+    lines = ["natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in res["natural_frequencies_hz"])]
     v = res["divergence_speed_m_s"]
     lines.append("divergence: " + (f"{v:.6g} m/s (q_n = {res['divergence_dynamic_pressure_pa']:.6g} Pa)"
                                    if v is not None else f"none below {res['divergence_search_limit_m_s']:g} m/s"))
@@ -34,6 +34,13 @@ def _summary(res):
     lines.append(f"discretization: {d['terms']} terms per field on {len(d['element_breaks']) - 1} element(s), "
                  f"{d['unknowns']} unknowns; largest estimated relative error {worst}"
                  + ("" if d["converged"] else f" (tolerance {d['tolerance']:.0e} NOT reached)"))
+    return lines
+
+
+def _summary(res):
+    lines = [res["title"], *_wing_summary(res)]
+    for name, conf in res.get("configurations", {}).items():
+        lines += [f"configuration {name!r}:", *("  " + line for line in _wing_summary(conf))]
     return "\n".join(lines)
 
 

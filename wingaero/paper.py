@@ -5,7 +5,7 @@ geometry nor the air density. Those are assumptions of ours, held in one case
 file, ``wingaero/examples/paper-wing.toml`` (also ``data/cases/``), read by :func:`load_paper_case`; the book's
 chapter "Assumptions and sensitivity" justifies them and shows how the results move.
 """
-from dataclasses import dataclass, replace
+from dataclasses import astuple, dataclass, replace
 from functools import cached_property
 from importlib import resources
 import tomllib
@@ -115,9 +115,38 @@ class PaperCase:
 
 
 def load_paper_case(path=CASE_FILE, **overrides):
-    """The assumed paper case from its TOML file, with optional overrides."""
+    """The assumed paper case from its case file (the ordinary dialect, :mod:`wingaero.cases`), with
+    optional overrides of :class:`PaperCase`'s fields.
+
+    The file's wing must be the paper's: one ply, and ``[[configurations]]`` named as
+    :data:`CONFIGURATIONS` whose stores are those the fields describe.
+    """
+    from .cases import CaseError, parse_case
     with open(path, "rb") as fh:
         data = tomllib.load(fh)
-    fields = {**data.get("geometry", {}), **data.get("flow", {}), **data.get("stores", {}),
-              **data.get("solution", {})}
-    return replace(PaperCase(**fields), **overrides)
+    case = parse_case(data)
+    section = case.wing.section
+    if not isinstance(section, LaminateSection) or len(section.plies) != 1:
+        raise CaseError(f"{path}: section: the paper's wing is a single laminate ply")
+    configurations = dict(case.configurations)
+    if set(configurations) != set(CONFIGURATIONS):
+        raise CaseError(f"{path}: configurations: the paper's are {', '.join(CONFIGURATIONS)}")
+    both = sorted(configurations["wing and tip stores"].stores, key=lambda st: st.position)
+    if len(both) != 2 or both[1].position != 1.0 or both[0].radius_of_gyration != both[1].radius_of_gyration:
+        raise CaseError(f"{path}: configurations: 'wing and tip stores' needs one store inside the span and one at "
+                        "the tip, of the same radius of gyration")
+    wing_store, tip_store = both
+    mass = case.wing.mass
+    fields = dict(semispan=case.wing.semispan, chord=case.wing.chord, thickness=section.plies[0].thickness,
+                  air_density=case.flow.density, store_radius_of_gyration=round(tip_store.radius_of_gyration / case.wing.chord, 12),
+                  ply_angle_sense=data["paper"]["ply_angle_sense"], wing_store_mass=round(float(wing_store.mass / mass), 12),
+                  tip_store_mass=round(float(tip_store.mass / mass), 12), wing_store_offset=wing_store.cg_offset,
+                  tip_store_offset=tip_store.cg_offset, wing_store_position=wing_store.position,
+                  tolerance=case.tolerance)
+    paper = PaperCase(**fields)
+    for name, wing in configurations.items():
+        expected = paper.wing(0.0, configuration=name).stores
+        if not np.allclose([astuple(st) for st in wing.stores], [astuple(st) for st in expected], rtol=1e-12):
+            raise CaseError(f"{path}: configurations: {name!r} must carry the stores its name says "
+                            "(the same as in 'wing and tip stores')")
+    return replace(paper, **overrides)
