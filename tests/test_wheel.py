@@ -1,15 +1,17 @@
-"""The package as a user installs it: a wheel, outside the repository, runs the packaged examples."""
+"""The package as a user installs it: a wheel in a fresh virtual environment outside the repository
+runs the packaged examples and writes its datasets outside the package."""
 import json
 from pathlib import Path
 import shutil
 import subprocess
 import sys
+import sysconfig
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_wheel_installed_outside_the_repository_runs_the_examples(tmp_path):
-    dist, target, work, source = (tmp_path / n for n in ("dist", "site", "elsewhere", "source"))
+def test_wheel_in_a_fresh_environment_outside_the_repository(tmp_path):
+    dist, venv, work, source = (tmp_path / n for n in ("dist", "venv", "elsewhere", "source"))
     work.mkdir()
     # build from a copy of what the wheel is made of, so that the build leaves nothing in the checkout
     shutil.copytree(ROOT / "wingaero", source / "wingaero", ignore=shutil.ignore_patterns("__pycache__"))
@@ -18,20 +20,31 @@ def test_wheel_installed_outside_the_repository_runs_the_examples(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w", str(dist), str(source)],
                    check=True, timeout=600)
     wheel = next(dist.glob("wingaero-*.whl"))
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target),
-                    str(wheel)], check=True, timeout=600)
-    # the wheel's copy comes first on the path, ahead of the checkout's editable install
-    env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"}
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    python = venv / "bin" / "python"
+    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(wheel)], check=True, timeout=600)
+    # the dependencies (numpy, scipy, ...) are borrowed from this environment by a path entry; the .pth
+    # files there (this checkout's editable install among them) are not processed for such an entry
+    purelib = Path(subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                                  capture_output=True, text=True, check=True).stdout.strip())
+    (purelib / "borrowed.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    env = {"PATH": f"{venv / 'bin'}:/usr/bin:/bin", "HOME": str(tmp_path)}
 
     def run(*args):
-        return subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=work, env=env, timeout=300)
+        return subprocess.run(args, capture_output=True, text=True, cwd=work, env=env, timeout=300)
 
-    where = run("-c", "import wingaero; print(wingaero.__file__)")
-    assert where.stdout.strip().startswith(str(target)), where.stdout + where.stderr
-    listing = run("-m", "wingaero", "analyze", "--list")
-    assert listing.returncode == 0 and "goland" in listing.stdout, listing.stderr
-    res = run("-m", "wingaero", "analyze", "goland", "--json")
+    where = run(python, "-c", "import wingaero; print(wingaero.__file__)")
+    assert where.stdout.strip().startswith(str(purelib)), where.stdout + where.stderr
+    listing = run(venv / "bin" / "wingaero", "analyze", "--list")
+    assert listing.returncode == 0 and "goland" in listing.stdout and "paper-wing" in listing.stdout, listing.stderr
+    res = run(venv / "bin" / "wingaero", "analyze", "goland", "--json")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["flutter_mode"] == 2
-    paper = run("-c", "from wingaero.paper import load_paper_case; print(load_paper_case().semispan)")
-    assert paper.returncode == 0 and float(paper.stdout) > 0, paper.stderr
+    paper = run(venv / "bin" / "wingaero", "analyze", "paper-wing", "--json")
+    assert paper.returncode == 0 and "tip store" in json.loads(paper.stdout)["configurations"], paper.stderr
+    # datasets go to ./data of the working directory (or $WINGAERO_DATA), never into the package
+    data = run(python, "-c", "from wingaero.datasets import data_dir; print(data_dir())")
+    assert Path(data.stdout.strip()) == work / "data", data.stderr
+    env["WINGAERO_DATA"] = str(tmp_path / "mine")
+    data = run(python, "-c", "from wingaero.datasets import data_dir; print(data_dir())")
+    assert Path(data.stdout.strip()) == tmp_path / "mine", data.stderr

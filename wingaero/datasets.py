@@ -18,12 +18,23 @@ REFERENCES = ("Gern, F. H. and Librescu, L., Aeroelastic Tailoring of Composite 
               "Goland, M. and Luke, Y. L., The Flutter of a Uniform Wing with Tip Weights, J. Appl. Mech. 15, 1948")
 
 
+def in_checkout():
+    """True when the package runs from a source checkout (not from an installed wheel)."""
+    return (ROOT / "pyproject.toml").is_file() and (ROOT / "wingaero" / "__init__.py").is_file()
+
+
 def data_dir():
-    """Where datasets are written: $WINGAERO_DATA, else the repository's data/."""
-    return Path(os.environ.get("WINGAERO_DATA", ROOT / "data"))
+    """Where datasets are read and written: $WINGAERO_DATA; else, running from a checkout, its data/;
+    else ./data of the working directory. Never inside an installed package."""
+    if os.environ.get("WINGAERO_DATA"):
+        return Path(os.environ["WINGAERO_DATA"])
+    return ROOT / "data" if in_checkout() else Path.cwd() / "data"
 
 
 def git_commit():
+    """The checkout's commit (with -dirty when the package differs from it); "unknown" for an installed package."""
+    if not in_checkout():
+        return "unknown"
     try:
         out = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
                              text=True, timeout=10)
