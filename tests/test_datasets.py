@@ -3,12 +3,13 @@ import pytest
 import xarray as xr
 
 from wingaero import datasets
+from wingaero.studies import STUDIES
 
 
 def small():
     ds = xr.Dataset({"x": ("n", np.arange(3.0), {"units": "m", "long_name": "a length"})},
                     coords={"n": ("n", [1, 2, 3], {"units": "1", "long_name": "index"})})
-    return datasets.finalize(ds, "test", {"a": 1})
+    return datasets.finalize(ds, "test", {"a": 1}, "A test dataset.")
 
 
 def test_round_trip_with_cf_attributes(tmp_path):
@@ -36,7 +37,13 @@ def test_interrupted_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
 def test_finalize_rejects_a_variable_without_units():
     ds = xr.Dataset({"x": ("n", np.arange(3.0), {"long_name": "no units"})})
     with pytest.raises(ValueError, match="'x'"):
-        datasets.finalize(ds, "bad", {})
+        datasets.finalize(ds, "bad", {}, "summary")
+
+
+def test_finalize_rejects_an_empty_summary():
+    ds = xr.Dataset({"x": ("n", np.arange(3.0), {"units": "m", "long_name": "a length"})})
+    with pytest.raises(ValueError, match="summary"):
+        datasets.finalize(ds, "bad", {}, "  ")
 
 
 def test_largest_change_on_shared_coordinates():
@@ -82,3 +89,39 @@ def test_regression_gate_catches_one_changed_element(name):
         assert worst[v] > 1e-6, f"{name}.{v}: a 1e-4 change of one element went unnoticed"
         checked += 1
     assert checked, f"{name}: no variable checked"
+
+
+def cf_report(path, tmp_path):
+    """The IOOS compliance checker's CF-1.11 findings for one file: {priority: [messages]}.
+
+    The checker cannot order string-valued coordinates (theory, configuration, ...): it prints a
+    warning that its monotonicity check raised on them ("possibly indicate compliance checker
+    issues") and reports nothing for that check."""
+    import json
+    from compliance_checker.runner import CheckSuite, ComplianceChecker
+    CheckSuite.load_all_available_checkers()
+    out = tmp_path / "report.json"
+    ComplianceChecker.run_checker(str(path), ["cf:1.11"], 0, "lenient", output_filename=str(out),
+                                  output_format="json")
+    report = json.loads(out.read_text())["cf:1.11"]
+    return {level: [m for check in report[f"{level}_priorities"] for m in check["msgs"]]
+            for level in ("high", "medium", "low")}
+
+
+@pytest.mark.parametrize("name", sorted(STUDIES))
+def test_every_committed_dataset_passes_the_cf_checker(name, tmp_path):
+    """CF-1.11 as checked by an independent checker (IOOS compliance-checker), not only as declared."""
+    report = cf_report(datasets.data_dir() / f"{name}.nc", tmp_path)
+    assert report == {"high": [], "medium": [], "low": []}
+    ds = datasets.read(name)
+    assert ds.attrs["summary"].strip() and ds.attrs["title"].strip()
+    for var in ds.data_vars.values():  # 0/1 indicators are CF flags
+        if var.name.startswith("has_"):
+            assert list(var.attrs["flag_values"]) == [0, 1] and len(var.attrs["flag_meanings"].split()) == 2
+
+
+def test_the_cf_checker_catches_a_fill_value_on_a_coordinate(tmp_path):
+    """The check above can fail: a coordinate with _FillValue (what xarray writes by default) is an error."""
+    path = tmp_path / "bad.nc"
+    small().to_netcdf(path, engine="h5netcdf", encoding={"n": {"_FillValue": -1}})
+    assert any("_FillValue" in m for m in cf_report(path, tmp_path)["high"])

@@ -45,8 +45,10 @@ def git_commit():
         return "unknown"
 
 
-def finalize(ds, title, parameters, summary=""):
-    """Add CF-1.11 global attributes and the case parameters (as a JSON string) to a dataset."""
+def finalize(ds, title, parameters, summary):
+    """Add CF-1.11 global attributes, a one-paragraph ``summary`` and the case parameters (as a JSON string)."""
+    if not summary.strip():
+        raise ValueError(f"dataset {title!r}: the summary is empty")
     for name, var in {**ds.data_vars, **ds.coords}.items():
         if "units" not in var.attrs or "long_name" not in var.attrs:
             raise ValueError(f"dataset {title!r}: variable {name!r} lacks units or long_name")
@@ -67,6 +69,8 @@ def write(ds, name, directory=None):
     target = directory / f"{name}.nc"
     encoding = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars
                 if np.issubdtype(ds[v].dtype, np.number)}
+    # CF 2.5.1: coordinate variables hold no missing values, so they carry no _FillValue
+    encoding.update({c: {"_FillValue": None} for c in ds.coords if np.issubdtype(ds[c].dtype, np.number)})
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".nc.tmp", dir=directory)
     os.close(fd)
     try:

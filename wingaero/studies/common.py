@@ -93,7 +93,8 @@ def _flutter_variables(results, dims, shape, case):
         "flutter_speed_parameter": _var(dims, speed / (b * wh), "1", "lambda_F = V_F / (b omega_h)", **cert),
         "flutter_frequency_parameter": _var(dims, omega / wh, "1", "Omega_F = omega_F / omega_h", **cert),
         "flutter_mode": _var(dims, mode, "1", "critical branch, numbered by in-vacuo frequency (0: none)"),
-        "has_flutter": _var(dims, (mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit"),
+        "has_flutter": _var(dims, (mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit",
+                            flag_values=np.int8([0, 1]), flag_meanings="no_flutter_below_limit flutter_below_limit"),
     }
 
 

@@ -31,7 +31,9 @@ def fig02_divergence(fast=False, engine=None, case=None):
                                                 **cert),
          "divergence_speed": _var(dims, speed, "m s-1", "free-stream divergence speed", **cert),
          "has_divergence": _var(dims, np.isfinite(q).astype(np.int8), "1",
-                                "1 where a real positive root exists below the search limit")},
+                                "1 where a real positive root exists below the search limit",
+                                flag_values=np.int8([0, 1]),
+                                flag_meanings="no_divergence_below_limit divergence_below_limit")},
         coords={"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
                 "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
                 "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
@@ -40,7 +42,7 @@ def fig02_divergence(fast=False, engine=None, case=None):
                     "Divergence of the paper wing (strip theory, Eqs. 12-14) for swept and straight wings.")
 
 
-def _frequency_dataset(case, grid, shape, dims, coords, title, engine):
+def _frequency_dataset(case, grid, shape, dims, coords, title, summary, engine):
     out = engine_map(engine, _frequencies, grid, title)
     w = _collect(out, "omega", shape + (3,))
     cert = {"discretization_error": max(o["error"] for o in out)}
@@ -49,7 +51,7 @@ def _frequency_dataset(case, grid, shape, dims, coords, title, engine):
          "frequency_parameter": _var(dims, w / case.omega_h, "1", "omega / omega_h", **cert)},
         coords={**coords, "mode": _coord("mode", [1, 2, 3], "1", "mode number, by frequency")})
     ds.attrs.update(_certification(out, case.tolerance))
-    return finalize(ds, title, _paper_parameters(case))
+    return finalize(ds, title, _paper_parameters(case), summary)
 
 
 def fig03_warping(fast=False, engine=None, case=None):
@@ -61,7 +63,9 @@ def fig03_warping(fast=False, engine=None, case=None):
     coords = {"ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),
               "warping": _coord("warping", warpings, "1", "root warping condition")}
     return _frequency_dataset(case, grid, (phis.size, 2), ("ply_angle", "warping", "mode"), coords,
-                              "Fig. 3: warping restraint and frequencies", engine)
+                              "Fig. 3: warping restraint and frequencies",
+                              "The three lowest natural frequencies of the clean straight paper wing against ply angle, "
+                              "with the root's warping free and restrained.", engine)
 
 
 def fig04_05_store_frequencies(fast=False, engine=None, case=None):
@@ -75,7 +79,9 @@ def fig04_05_store_frequencies(fast=False, engine=None, case=None):
               "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")}
     return _frequency_dataset(case, grid, (phis.size, 2, len(CONFIGURATIONS)),
                               ("ply_angle", "sweep", "configuration", "mode"), coords,
-                              "Figs. 4-5: stores and frequencies", engine)
+                              "Figs. 4-5: stores and frequencies",
+                              "The three lowest natural frequencies of the paper wing against ply angle for each store "
+                              "combination of Table 1, straight and 45 deg swept back.", engine)
 
 
 def _flutter_sweep(case, phis, sweeps, configurations, theories, engine, desc):
@@ -95,10 +101,12 @@ def fig06_07_clean_flutter(fast=False, engine=None, case=None):
                             "sweep": _coord("sweep", sweeps, "degree", "sweep angle Lambda, positive swept back"),
                             "theory": _coord("theory", list(THEORIES), "1", "transverse shear model")})
     ds.attrs.update(_certification(res, case.tolerance))
-    return finalize(ds, "Figs. 6-7: clean-wing flutter", _paper_parameters(case, max_speed_m_s=case.max_speed))
+    return finalize(ds, "Figs. 6-7: clean-wing flutter", _paper_parameters(case, max_speed_m_s=case.max_speed),
+                    "Flutter speed, frequency and critical branch of the clean paper wing against ply angle for four "
+                    "sweep angles, with transverse shear and in the Kirchhoff limit (k-method, p-k as a check).")
 
 
-def _store_flutter(fast, engine, case, sweep, title):
+def _store_flutter(fast, engine, case, sweep, title, summary):
     case = case or load_paper_case()
     phis = ply_angles(fast)
     res = _flutter_sweep(case, phis, [sweep], CONFIGURATIONS, THEORIES[:1], engine, title)
@@ -108,17 +116,21 @@ def _store_flutter(fast, engine, case, sweep, title):
                             "configuration": _coord("configuration", list(CONFIGURATIONS), "1", "external stores")})
     ds.attrs["sweep_deg"] = sweep
     ds.attrs.update(_certification(res, case.tolerance))
-    return finalize(ds, title, _paper_parameters(case, max_speed_m_s=case.max_speed, sweep_deg=sweep))
+    return finalize(ds, title, _paper_parameters(case, max_speed_m_s=case.max_speed, sweep_deg=sweep), summary)
 
 
 def fig08_09_store_flutter(fast=False, engine=None, case=None):
     """Figs. 8-9: flutter of the straight wing with each store combination."""
-    return _store_flutter(fast, engine, case, 0.0, "Figs. 8-9: store flutter, straight wing")
+    return _store_flutter(fast, engine, case, 0.0, "Figs. 8-9: store flutter, straight wing",
+                          "Flutter speed, frequency and critical branch of the straight paper wing against ply angle "
+                          "for each store combination of Table 1.")
 
 
 def fig11_12_store_flutter(fast=False, engine=None, case=None):
     """Figs. 11-12: flutter of the 45-deg swept-back wing with each store combination."""
-    return _store_flutter(fast, engine, case, 45.0, "Figs. 11-12: store flutter, 45 deg swept back")
+    return _store_flutter(fast, engine, case, 45.0, "Figs. 11-12: store flutter, 45 deg swept back",
+                          "Flutter speed, frequency and critical branch of the 45 deg swept-back paper wing against "
+                          "ply angle for each store combination of Table 1.")
 
 
 def _damping_curves(args):
@@ -153,7 +165,10 @@ def fig10_hump(fast=False, engine=None, case=None):
                 "speed_parameter": _coord("speed_parameter", lam, "1", "lambda = V / (b omega_h)"),
                 "mode": _coord("mode", [1, 2, 3, 4], "1", "branch, numbered by in-vacuo frequency")})
     ds.attrs.update(_certification(out, case.tolerance))
-    return finalize(ds, "Fig. 10: damping near the flutter-boundary jump", _paper_parameters(case))
+    return finalize(ds, "Fig. 10: damping near the flutter-boundary jump", _paper_parameters(case),
+                    "Damping and frequency of the four lowest branches (p-k) against the speed parameter, clean and "
+                    "with the tip store, for ply angles 0-20 deg: the hump mode behind the jump of the flutter "
+                    "boundary.")
 
 
 
@@ -201,4 +216,5 @@ def sensitivity(fast=False, engine=None):
                 "condition": _coord("condition", [c[0] for c in CONDITIONS], "1", "stores, sweep and theory")})
     ds.attrs.update(_certification(out, base.tolerance))
     return finalize(ds, "Sensitivity of the paper's landmarks to the assumed wing",
-                    {"baseline": asdict(base), "variants": SENSITIVITY})
+                    {"baseline": asdict(base), "variants": SENSITIVITY},
+                    "Flutter speed parameter and critical branch at four conditions against ply angle, under one-at-a-time changes of the assumed geometry, flow and ply-angle sense of the paper wing.")

@@ -127,4 +127,7 @@ def numerical_checks(fast=False, engine=None, case=None):
                 "store_terms": _coord("store_terms", store_terms, "1", "polynomial terms per field (per element)"),
                 "k": _coord("k", k, "1", "reduced frequency")})
     ds.attrs["store_case"] = json.dumps(STORE_CHECK)
-    return finalize(ds, "Numerical checks", _paper_parameters(case))
+    return finalize(ds, "Numerical checks", _paper_parameters(case),
+                    "Convergence and conditioning of the paper wing's Galerkin solution against the number of terms "
+                    "(Legendre and monomial bases), the store case's two layouts, the swept apparent-mass variants "
+                    "and the rational Theodorsen function against the exact one.")

@@ -38,7 +38,9 @@ def goland_vg(fast=False, engine=None):
                     {"wing": "Goland", "terms": system.model.discretization.terms, "density": 1.225,
                      "flutter_speed_m_s": r.values["flutter_speed_m_s"],
                      "flutter_angular_frequency_rad_s": 2 * np.pi * r.values["flutter_frequency_hz"],
-                     "flutter_discretization_error": r.worst})
+                     "flutter_discretization_error": r.worst},
+                    "Damping and frequency of Goland's six lowest branches against speed (p-k, certified), with the "
+                    "certified k-method flutter point.")
 
 
 def _goland_terms(args):
@@ -80,7 +82,9 @@ def goland_convergence(fast=False, engine=None):
         coords={"terms": _coord("terms", terms, "1", "Galerkin terms per field"),
                 "theodorsen": _coord("theodorsen", kinds, "1", "Theodorsen function: exact or Eq. (18)"),
                 "mode": _coord("mode", np.arange(1, 6), "1", "mode number")})
-    return finalize(ds, "Goland wing: convergence and validation", {"wing": "Goland", "density": 1.225})
+    return finalize(ds, "Goland wing: convergence and validation", {"wing": "Goland", "density": 1.225},
+                    "Goland's wing: natural frequencies and flutter against the number of Galerkin terms, with the "
+                    "exact and the rational Theodorsen function, beside the exact (transfer-matrix) solution.")
 
 
 #: Tip weight of the Goland-wing tip-weight cases: K_p = 0.2 c (our choice, documented in the book).
@@ -148,7 +152,9 @@ def tip_weight(fast=False, engine=None):
                 "mode": _coord("mode", [1, 2, 3], "1", "mode number")})
     ds.attrs.update(_certification(mass_out, DEFAULT_TOLERANCE))
     return finalize(ds, "Goland wing with tip weights: Galerkin vs exact",
-                    {"wing": "Goland", "tip_radius_of_gyration_chords": TIP_GYRATION, "density": 1.225})
+                    {"wing": "Goland", "tip_radius_of_gyration_chords": TIP_GYRATION, "density": 1.225},
+                    "Goland's wing with a tip weight: certified Galerkin frequencies and flutter against the exact "
+                    "solution over the weight's mass, and their convergence in the number of terms.")
 
 
 #: interior-store validation: a coupled beam (Goland's with K = 0.3 sqrt(EI GJ)) and the shear-deformable
@@ -205,5 +211,8 @@ def interior_stores(fast=False, engine=None):
                 "mode": _coord("mode", [1, 2, 3, 4], "1", "mode number")})
     ds.attrs.update(_certification(out, DEFAULT_TOLERANCE))
     return finalize(ds, "Stores inside the span: Galerkin against the exact solution",
-                    {"store_mass_ratio": 0.3, "density": 1.225, "sections": list(INTERIOR_SECTIONS)})
+                    {"store_mass_ratio": 0.3, "density": 1.225, "sections": list(INTERIOR_SECTIONS)},
+                    "One store at stations along the span of a coupled beam and a shear-deformable plate-beam: "
+                    "certified Galerkin (elements split at the store) and the paper's single polynomial against the "
+                    "exact solution.")
 
