@@ -43,9 +43,17 @@ def plate_wings(draw):
 @SETTINGS
 @given(st.one_of(beam_wings(), plate_wings()))
 def test_matrices_symmetric_and_stiffness_positive_definite(wing):
+    """The energies are quadratic forms: the section's stiffness and mass and each store's mass matrix
+    come out symmetric from their own formulas (the assembled K and M are symmetrised afterwards, so
+    they are checked here, before that step), and K is positive definite on the admissible functions."""
+    C = wing.section.strains(wing.chord)[1]
+    Ms = wing.section.mass(wing.chord)
+    assert np.allclose(C, C.T, rtol=0, atol=1e-12 * np.abs(C).max())
+    assert np.allclose(Ms, Ms.T, rtol=0, atol=1e-12 * np.abs(Ms).max())
+    for store in wing.stores:
+        S = store.mass_matrix(wing.sweep_rad, wing.chord)
+        assert np.allclose(S, S.T, rtol=0, atol=1e-12 * max(np.abs(S).max(), 1e-300))
     model = GalerkinModel(wing, Discretization(5))
-    assert np.allclose(model.K, model.K.T, rtol=0, atol=1e-12 * np.abs(model.K).max())
-    assert np.allclose(model.M, model.M.T, rtol=0, atol=1e-12 * np.abs(model.M).max())
     np.linalg.cholesky(model.K)
     assert np.linalg.eigvalsh(model.M).min() > -1e-10 * np.abs(model.M).max()
 
