@@ -162,6 +162,23 @@ class FlutterSystem:
         k_max = 60 * w[-1] * self.b / (max_speed * self.cos)
         return np.geomspace(k_max, k_min, points)
 
+    def _candidates(self, max_speed, points=24):
+        """Where the global search looks: (lowest grid speed, branch, k bracket, shape) of every sign change
+        of g on the tracked k-grid below ``max_speed``, and of every interior maximum of g just below zero
+        (a possible hump; its bracket is a pair of k to maximise over). Also the eigen-solves spent."""
+        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
+        candidates = []
+        for m in range(self.n_modes):
+            for j in range(k.size - 1):
+                gj, gn, Vj, Vn = g[j, m], g[j + 1, m], V[j, m], V[j + 1, m]
+                if not np.all(np.isfinite([gj, gn, Vj, Vn])) or min(Vj, Vn) > max_speed:
+                    continue
+                if gj * gn <= 0 and gj != gn:
+                    candidates.append((min(Vj, Vn), m, k[j + 1], k[j], shapes[j][:, m]))
+                elif 0 < j and np.isfinite(g[j - 1, m]) and g[j - 1, m] < gj > gn and gj > -0.05:
+                    candidates.append((min(V[j - 1, m], Vn), m, None, (k[j + 1], k[j - 1]), shapes[j][:, m]))
+        return candidates, k.size
+
     def flutter(self, max_speed=1000.0, points=24, pk_check=True):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
 
@@ -174,18 +191,7 @@ class FlutterSystem:
         """
         if self.flow.density == 0:
             return FlutterPoint(None, None, None, None, max_speed)
-        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
-        evaluations = k.size
-        candidates = []
-        for m in range(self.n_modes):
-            for j in range(k.size - 1):
-                gj, gn, Vj, Vn = g[j, m], g[j + 1, m], V[j, m], V[j + 1, m]
-                if not np.all(np.isfinite([gj, gn, Vj, Vn])) or min(Vj, Vn) > max_speed:
-                    continue
-                if gj * gn <= 0 and gj != gn:
-                    candidates.append((min(Vj, Vn), m, k[j + 1], k[j], shapes[j][:, m]))
-                elif 0 < j and np.isfinite(g[j - 1, m]) and g[j - 1, m] < gj > gn and gj > -0.05:
-                    candidates.append((min(V[j - 1, m], Vn), m, None, (k[j + 1], k[j - 1]), shapes[j][:, m]))
+        candidates, evaluations = self._candidates(max_speed, points)
         best = None
         for v_low, m, k_lo, k_hi, ref in sorted(candidates, key=lambda c: c[0]):
             if best is not None and v_low > best[0]:
@@ -216,27 +222,45 @@ class FlutterSystem:
         return vec[:, np.argmin(np.abs(mu - 1 / point.angular_frequency**2))]
 
     def flutter_near(self, guess, max_speed=1000.0):
-        """The flutter point of ``guess`` (a nearby discretization's :class:`FlutterPoint`), found locally.
+        """The flutter point of ``guess`` (a nearby discretization's or wing's :class:`FlutterPoint`), found locally.
 
         The branch whose eigenvalue at the guessed reduced frequency is closest to the
-        neutral one, 1 / omega_F^2, is followed by its shape while Brent's method finds
-        g = 0 in a bracket widening from 0.1 % to 5 % of k. The global search decided
-        which branch and which crossing are critical; a discretization that changes the
-        result by less than the tolerance cannot reorder them except at a tie within
-        that tolerance. Returns None when no root is bracketed (the caller then searches).
+        neutral one, 1 / omega_F^2, is followed by its shape while the secant method finds
+        g = 0 from the guessed k; should it stray more than 5 % from there, Brent's method
+        takes over in a bracket widening from 0.1 % to 5 %. The global search decided which
+        branch and which crossing are critical; a discretization that changes the result by
+        less than the tolerance cannot reorder them except at a tie within that tolerance.
+        Returns None when no root is found (the caller then searches).
         """
         k0 = guess.reduced_frequency
         ref = self.neutral_shape(guess)
-        evaluations = 1
-        for width in (1e-3, 1e-2, 5e-2):
-            kf, wf, v, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
-            evaluations += n
-            if kf is not None:
-                vf = wf * self.b / (kf * self.cos)
-                if vf > max_speed:
-                    return None
-                return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations)
-        return None
+        evaluations = [1]
+
+        def g_of(k):
+            if not (np.isfinite(k) and abs(k / k0 - 1) < 0.05):  # a secant step far off: Brent instead
+                raise RuntimeError("the secant left the neighbourhood of the guess")
+            evaluations[0] += 1
+            return self._on_branch(k, ref)[1]
+
+        try:
+            kf = scipy.optimize.newton(g_of, k0, x1=k0 * (1 + 1e-4), tol=1e-12 * k0, maxiter=20)
+            ok = abs(kf / k0 - 1) < 0.05
+        except (RuntimeError, OverflowError, ZeroDivisionError):
+            ok = False
+        if ok:
+            wf = self._on_branch(kf, ref)[0]
+        else:
+            for width in (1e-3, 1e-2, 5e-2):
+                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
+                evaluations[0] += n
+                if kf is not None:
+                    break
+            else:
+                return None
+        vf = wf * self.b / (kf * self.cos)
+        if not np.isfinite(vf) or vf > max_speed:
+            return None
+        return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations[0])
 
     def _hump(self, k_lo, k_hi, ref):
         """Maximise g between two grid points; return the k where it is positive, if any."""

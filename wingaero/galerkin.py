@@ -85,6 +85,24 @@ def _legendre_derivatives(xi, degree, order, scale):
     return leg.legvander(np.asarray(xi, float), degree - order) @ D
 
 
+@functools.lru_cache(maxsize=1024)
+def _local_table(breaks, degree, eta_bytes, order):
+    """:meth:`FieldBasis.local`, cached: a sweep that keeps the stations (ply angle, stiffness, mass,
+    flow) evaluates the same polynomials at the same quadrature points for every wing."""
+    breaks, eta = np.array(breaks), np.frombuffer(eta_bytes)
+    elements = breaks.size - 1
+    e = np.clip(np.searchsorted(breaks, eta, side="right") - 1, 0, elements - 1)
+    p1 = degree + 1
+    out = np.zeros((eta.size, elements * p1))
+    for k in np.unique(e):
+        a, b = breaks[k], breaks[k + 1]
+        rows = e == k
+        out[np.ix_(rows, np.arange(k * p1, (k + 1) * p1))] = _legendre_derivatives(
+            2 * (eta[rows] - a) / (b - a) - 1, degree, order, 2 / (b - a))
+    out.setflags(write=False)
+    return out
+
+
 class FieldBasis:
     """One field's trial functions: a Legendre series of one degree on each element, combined by Z.
 
@@ -103,17 +121,9 @@ class FieldBasis:
         return self.breaks.size - 1
 
     def local(self, eta, order=0):
-        """Element-wise Legendre derivatives at ``eta``: (len(eta), elements * (degree + 1))."""
+        """Element-wise Legendre derivatives at ``eta``: (len(eta), elements * (degree + 1)), read-only."""
         eta = np.atleast_1d(np.asarray(eta, float))
-        e = np.clip(np.searchsorted(self.breaks, eta, side="right") - 1, 0, self.elements - 1)
-        p1 = self.degree + 1
-        out = np.zeros((eta.size, self.elements * p1))
-        for k in np.unique(e):
-            a, b = self.breaks[k], self.breaks[k + 1]
-            rows = e == k
-            out[np.ix_(rows, np.arange(k * p1, (k + 1) * p1))] = _legendre_derivatives(
-                2 * (eta[rows] - a) / (b - a) - 1, self.degree, order, 2 / (b - a))
-        return out
+        return _local_table(tuple(self.breaks), self.degree, eta.tobytes(), order)
 
     def values(self, eta, order=0):
         """d^order/d eta^order of every trial function at ``eta``: (len(eta), size)."""
