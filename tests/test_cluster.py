@@ -46,3 +46,13 @@ def test_open_engine_closes_the_cluster_it_opens():
 def test_engine_refuses_a_bad_job_count():
     with pytest.raises(ValueError, match="jobs"):
         Engine(0)
+
+
+def test_sweep_on_the_dask_engine_is_identical(client):
+    from wingaero.cases import read_case_data
+    from wingaero.sweep import parse_vary, sweep
+    data = read_case_data("graphite-epoxy-plate")
+    varies = [parse_vary("section.plies.0.angle=-30:30:15", data)]
+    local, remote = sweep(data, varies, Engine(1)), sweep(data, varies, Engine(client=client))
+    for name in ("flutter_speed", "flutter_mode", "natural_frequency", "divergence_speed"):
+        np.testing.assert_array_equal(remote[name].values, local[name].values)

@@ -240,6 +240,11 @@ def example(name):
 
 def load_case(path):
     """Read and validate a TOML case file, or a packaged example by name; a problem is one :class:`CaseError` line."""
+    return parse_case(read_case_data(path))
+
+
+def read_case_data(path):
+    """The TOML document of a case file (or a packaged example by name) as a dictionary, not yet validated."""
     if str(path) in EXAMPLES and not os.path.exists(path):
         path = example(str(path))
     try:
@@ -263,7 +268,7 @@ def load_case(path):
         raise CaseError(f"{path}: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as err:
         raise CaseError(f"{path}: not valid TOML ({err})") from None
-    return parse_case(data)
+    return data
 
 
 def _clean(x):

@@ -54,7 +54,9 @@ def main(argv=None):
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .reproduce import add_parser as add_reproduce
+    from .sweep import add_parser as add_sweep
     add_reproduce(sub)
+    add_sweep(sub)
     args = parser.parse_args(argv)
     if args.command == "claims":
         from .claims import evaluate, load_datasets

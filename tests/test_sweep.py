@@ -1,0 +1,90 @@
+"""wingaero sweep: any number of a case file over a grid, each point what analyze reports."""
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wingaero.cases import CaseError, analyze, parse_case, read_case_data
+from wingaero.engine import Engine
+from wingaero.sweep import assign, numeric_keys, parse_values, parse_vary, sweep
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "wingaero", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def test_ranges_include_their_stop_and_refuse_nonsense():
+    assert parse_values("-90:90:1", "k").size == 181
+    np.testing.assert_allclose(parse_values("0:1:0.1", "k"), np.linspace(0, 1, 11))
+    assert parse_values("5:-5:-5", "k").tolist() == [5.0, 0.0, -5.0]
+    assert parse_values("1,2.5,4", "k").tolist() == [1.0, 2.5, 4.0]
+    for bad in ("0:1:0", "0:1:-0.1", "5:-5:5", "a:b:c", "1,,2", "0:1", "1,nan", "1,1"):
+        with pytest.raises(CaseError, match="--vary k"):
+            parse_values(bad, "k")
+
+
+def test_keys_are_the_numbers_of_the_case_file():
+    data = read_case_data("paper-wing")
+    keys = numeric_keys(data)
+    assert {"section.plies.0.angle", "geometry.sweep", "flow.density", "configurations.1.stores.0.mass_ratio",
+            "solution.max_speed"} <= set(keys)
+    assert "section.model" not in keys and "title" not in keys
+    assert assign(data, "section.plies.0.angle", 12.0)["section"]["plies"][0]["angle"] == 12.0
+    assert data["section"]["plies"][0]["angle"] == 0.0  # a copy
+    with pytest.raises(CaseError, match="allowed keys: .*section.plies.0.angle"):
+        parse_vary("section.plies.7.angle=0:10:5", data)
+
+
+def test_each_point_is_what_analyze_reports():
+    """A two-key sweep of the Goland wing with a tip store: every point equals analyze of that case file."""
+    data = read_case_data("goland")
+    data["stores"] = [{"position": 1.0, "mass_ratio": 0.1, "cg_offset": 0.0}]
+    varies = [parse_vary("stores.0.cg_offset=0,0.1", data), parse_vary("geometry.sweep=0:30:15", data)]
+    ds = sweep(data, varies, Engine(1))
+    assert ds.flutter_speed.dims == ("stores_0_cg_offset", "geometry_sweep")
+    assert ds.geometry_sweep.attrs["case_key"] == "geometry.sweep" and ds.geometry_sweep.attrs["units"] == "degree"
+    for eps in (0.0, 0.1):
+        for lam in (0.0, 15.0, 30.0):
+            point = assign(assign(data, "stores.0.cg_offset", eps), "geometry.sweep", lam)
+            ref = analyze(parse_case(point), 3)
+            got = ds.sel(stores_0_cg_offset=eps, geometry_sweep=lam)
+            assert float(got.flutter_speed) == ref["flutter_speed_m_s"]
+            assert int(got.flutter_mode) == ref["flutter_mode"]
+            np.testing.assert_array_equal(got.natural_frequency.values, ref["natural_frequencies_hz"][:3])
+            assert float(got.discretization_error) <= ref["discretization"]["tolerance"]
+
+
+def test_command_writes_a_dataset_with_configurations(tmp_path):
+    out = tmp_path / "ply.nc"
+    res = run("sweep", "paper-wing", "--vary", "section.plies.0.angle=0:30:15", "-o", str(out), "--jobs", "1")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["dimensions"] == {"section_plies_0_angle": 3, "configuration": 4}
+    import xarray as xr
+    with xr.open_dataset(out) as ds:
+        assert list(ds.configuration.values) == ["clean", "wing store", "tip store", "wing and tip stores"]
+        assert ds.attrs["Conventions"] == "CF-1.11" and ds.summary.strip()
+        assert int(ds.has_flutter.sum()) == int((ds.flutter_mode > 0).sum())
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--vary", "geometry.span=1:2:1"], "allowed keys"),
+    (["--vary", "geometry.sweep=0:10:0"], "START:STOP:STEP"),
+    (["--vary", "geometry.sweep=80:100:10"], "geometry.sweep = 90"),
+    (["--vary", "geometry.sweep=0,10", "--vary", "geometry.sweep=0,20"], "twice"),
+    (["--vary", "flow.density=-1,1"], "flow.density"),
+])
+def test_bad_sweeps_exit_2_with_one_line(tmp_path, args, words):
+    res = run("sweep", "goland", *args, "-o", str(tmp_path / "x.nc"))
+    assert res.returncode == 2 and res.stdout == "", res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], res.stderr
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_output_must_be_netcdf(tmp_path):
+    res = run("sweep", "goland", "--vary", "geometry.sweep=0,10", "-o", str(tmp_path / "x.csv"))
+    assert res.returncode == 2 and "netCDF" in res.stderr

@@ -1,0 +1,255 @@
+"""``wingaero sweep``: the results of ``analyze`` over a grid of any numbers of a case file.
+
+Each ``--vary KEY=SPEC`` names a number of the case file by its dotted path (list
+entries by index: ``section.plies.0.angle``, ``stores.1.position``) and the values it
+takes (``START:STOP:STEP`` with STOP included, or ``V1,V2,...``); the grid is their
+product, one dimension each. Every grid point is a case file of its own, validated before
+anything is computed, and analysed like ``wingaero analyze`` (certified to
+``solution.tolerance``); a case with ``[[configurations]]`` adds a ``configuration``
+dimension. The points run on a :class:`wingaero.engine.Engine`.
+"""
+import copy
+import json
+import math
+import re
+
+import numpy as np
+import xarray as xr
+
+from .cases import CaseError, analyze, parse_case
+from .datasets import finalize
+
+#: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
+UNITS = {"semispan": "m", "chord": "m", "sweep": "degree", "angle": "degree", "thickness": "m",
+         "position": "1", "mass": "kg", "mass_ratio": "1", "cg_offset": "1", "radius_of_gyration": "m",
+         "density": "kg m-3", "aerodynamic_center": "1", "lift_curve_slope": "rad-1",
+         "bending_stiffness": "N m2", "torsional_stiffness": "N m2", "coupling_stiffness": "N m2",
+         "warping_stiffness": "N m4", "mass_per_length": "kg m-1", "pitch_inertia": "kg m",
+         "elastic_axis": "1", "center_of_gravity": "1", "shear_correction": "1", "E1": "Pa", "E2": "Pa",
+         "G12": "Pa", "G13": "Pa", "G23": "Pa", "nu12": "1", "max_speed": "m s-1", "tolerance": "1"}
+#: optional numbers a sweep may set although the case file leaves them at their default
+OPTIONAL = {"geometry": ("sweep",), "flow": ("density", "aerodynamic_center"), "solution": ("max_speed",)}
+#: most grid points of one sweep
+MAX_POINTS = 1_000_000
+
+
+def numeric_keys(data):
+    """Every number of a case file by its dotted path, with the optional ones of :data:`OPTIONAL`."""
+    keys = []
+
+    def walk(node, path):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(v, path + [str(k)])
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                walk(v, path + [str(i)])
+        elif isinstance(node, (int, float)) and not isinstance(node, bool):
+            keys.append(".".join(path))
+    walk(data, [])
+    for table, names in OPTIONAL.items():
+        keys += [f"{table}.{n}" for n in names if f"{table}.{n}" not in keys]
+    return keys
+
+
+def assign(data, key, value):
+    """A deep copy of the case dictionary ``data`` with the number at ``key`` set to ``value``."""
+    out = copy.deepcopy(data)
+    *path, last = key.split(".")
+    node = out
+    for part in path:
+        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return out
+
+
+def parse_values(spec, key):
+    """The values of ``START:STOP:STEP`` (STOP included when the steps reach it) or ``V1,V2,...``."""
+    try:
+        if ":" in spec:
+            start, stop, step = (float(x) for x in spec.split(":"))
+            if not all(math.isfinite(x) for x in (start, stop, step)) or step == 0 or (stop - start) / step < 0:
+                raise ValueError
+            count = math.floor((stop - start) / step * (1 + 1e-12) + 1e-9) + 1
+            if count > MAX_POINTS:
+                raise CaseError(f"--vary {key}: {count} values, more than {MAX_POINTS}")
+            values = start + step * np.arange(count)
+        else:
+            values = np.array([float(x) for x in spec.split(",")])
+            if not np.all(np.isfinite(values)):
+                raise ValueError
+    except ValueError:
+        raise CaseError(f"--vary {key}: values must be START:STOP:STEP (a non-zero STEP towards STOP) or "
+                        f"V1,V2,... of finite numbers (got {spec!r})") from None
+    if np.unique(values).size != values.size:
+        raise CaseError(f"--vary {key}: a value is repeated")
+    return np.round(values, 12)
+
+
+def parse_vary(text, data):
+    """(key, values) of one ``--vary KEY=SPEC``, the key checked against the case file's numbers."""
+    key, sep, spec = text.partition("=")
+    key = key.strip()
+    allowed = numeric_keys(data)
+    if not sep or key not in allowed:
+        shown = key if sep else text
+        raise CaseError(f"--vary {shown}: not a number of this case file (allowed keys: {', '.join(allowed)})")
+    return key, parse_values(spec.strip(), key)
+
+
+def dimension(key):
+    """The dataset dimension of a varied key: its path with dots (and anything else) as underscores."""
+    return re.sub(r"\W", "_", key)
+
+
+def _point(args):
+    """``analyze`` of one grid point (a top-level function, for the process pool)."""
+    data, frequencies = args
+    return analyze(parse_case(data), frequencies)
+
+
+def grid_cases(data, varies):
+    """Every grid point's case dictionary, in C order, each validated (a bad one raises CaseError)."""
+    shape = tuple(v.size for _, v in varies)
+    if math.prod(shape) > MAX_POINTS:
+        raise CaseError(f"--vary: {math.prod(shape)} grid points, more than {MAX_POINTS}")
+    cases = []
+    for index in np.ndindex(*shape):
+        point = data
+        for (key, values), i in zip(varies, index):
+            point = assign(point, key, float(values[i]))
+        try:
+            parse_case(point)
+        except CaseError as err:
+            where = ", ".join(f"{k} = {v[i]:g}" for (k, v), i in zip(varies, index))
+            raise CaseError(f"--vary: at {where}: {err}") from None
+        cases.append(point)
+    return cases
+
+
+def sweep(data, varies, engine=None, frequencies=3):
+    """The results of :func:`wingaero.cases.analyze` over the grid of ``varies`` as a CF dataset.
+
+    ``data``: the case file's dictionary; ``varies``: [(key, values)] from :func:`parse_vary`.
+    """
+    from .engine import Engine
+    cases = grid_cases(data, varies)
+    results = (engine or Engine()).map(_point, [(c, frequencies) for c in cases], "sweep")
+    shape = tuple(v.size for _, v in varies)
+    dims = tuple(dimension(k) for k, _ in varies)
+    names = list(results[0].get("configurations", {}))
+    rows = [[r["configurations"][n] for n in names] for r in results] if names else [[r] for r in results]
+    ds = _dataset(rows, shape, dims, frequencies, names)
+    for (key, values), dim in zip(varies, dims):
+        last = key.split(".")[-1]
+        ds.coords[dim] = (dim, values, {"units": UNITS.get(last, "1"), "long_name": key, "case_key": key})
+    title = results[0]["title"]
+    return finalize(ds, f"Sweep of {title!r}: " + ", ".join(k for k, _ in varies),
+                    {"case": data, "vary": {k: v.tolist() for k, v in varies}},
+                    f"Natural frequencies, divergence and flutter of the case {title!r} (certified, "
+                    f"wingaero sweep) over " + " x ".join(f"{v.size} values of {k}" for k, v in varies) + ".")
+
+
+def _nan(x):
+    return np.nan if x is None else x
+
+
+def _dataset(rows, shape, dims, frequencies, names):
+    """Variables from the per-point (per-configuration) result dicts."""
+    tail = ("configuration",) if names else ()
+    full = shape + ((len(names),) if names else ())
+
+    def collect(fn, dtype=float):
+        return np.array([[fn(r) for r in row] for row in rows], dtype=dtype).reshape(full)
+
+    def var(values, units, long_name, **extra):
+        return (dims + tail, values, {"units": units, "long_name": long_name, **extra})
+
+    speed = collect(lambda r: _nan(r["flutter_speed_m_s"]))
+    divergence = collect(lambda r: _nan(r["divergence_speed_m_s"]))
+    mode = collect(lambda r: r["flutter_mode"] or 0, np.int16)
+    freq = np.array([[(r["natural_frequencies_hz"] + [np.nan] * frequencies)[:frequencies] for r in row]
+                     for row in rows], float).reshape(full + (frequencies,))
+    worst = collect(lambda r: max((x if x is not None else np.inf)
+                                  for e in r["discretization_error"].values()
+                                  for x in (e if isinstance(e, list) else [e])))
+    none = "NaN where the result does not exist below the search limit"
+    flags = dict(flag_values=np.int8([0, 1]))
+    variables = {
+        "natural_frequency": (dims + tail + ("mode",), freq, {"units": "Hz", "long_name": "natural frequency"}),
+        "divergence_speed": var(divergence, "m s-1", "free-stream divergence speed", comment=none),
+        "divergence_dynamic_pressure": var(collect(lambda r: _nan(r["divergence_dynamic_pressure_pa"])), "Pa",
+                                           "normal dynamic pressure at divergence", comment=none),
+        "flutter_speed": var(speed, "m s-1", "flutter speed V_F (k-method)", comment=none),
+        "flutter_frequency": var(collect(lambda r: _nan(r["flutter_frequency_hz"])), "Hz", "flutter frequency",
+                                 comment=none),
+        "flutter_reduced_frequency": var(collect(lambda r: _nan(r["flutter_reduced_frequency"])), "1",
+                                         "k_F = omega_F b / (V_F cos Lambda)", comment=none),
+        "flutter_speed_pk": var(collect(lambda r: _nan(r["flutter_speed_pk_m_s"])), "m s-1",
+                                "flutter speed (p-k, a consistency check on the same matrices)", comment=none),
+        "flutter_mode": var(mode, "1", "critical branch, numbered by in-vacuo frequency (0: none)"),
+        "has_flutter": var((mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit",
+                           flag_meanings="no_flutter_below_limit flutter_below_limit", **flags),
+        "has_divergence": var(np.isfinite(divergence).astype(np.int8), "1", "1 where divergence occurs below the limit",
+                              flag_meanings="no_divergence_below_limit divergence_below_limit", **flags),
+        "search_limit": var(collect(lambda r: r["flutter_search_limit_m_s"]), "m s-1",
+                            "flutter and divergence search limit (solution.max_speed)"),
+        "discretization_error": var(worst, "1", "largest estimated relative discretization error of the point's "
+                                    "results (inf: a result found by one discretization only)"),
+        "discretization_terms": var(collect(lambda r: r["discretization"]["terms"], np.int16), "1",
+                                    "polynomial terms per field (per element) of the results"),
+        "discretization_converged": var(collect(lambda r: r["discretization"]["converged"], np.int8), "1",
+                                        "1 where every result met solution.tolerance",
+                                        flag_meanings="tolerance_not_met tolerance_met", **flags),
+    }
+    coords = {"mode": ("mode", np.arange(1, frequencies + 1), {"units": "1", "long_name": "mode number, by frequency"})}
+    if names:
+        coords["configuration"] = ("configuration", names, {"units": "1", "long_name": "store configuration"})
+    return xr.Dataset(variables, coords=coords)
+
+
+def run(args):
+    """``wingaero sweep`` (see :func:`add_parser`)."""
+    import sys
+    from .cases import read_case_data
+    from .engine import open_engine
+    from . import datasets
+    try:
+        if args.output.suffix != ".nc":
+            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
+        if not 1 <= args.frequencies <= 50:
+            raise CaseError(f"--frequencies: must be in 1-50 (got {args.frequencies})")
+        data = read_case_data(args.case)
+        parse_case(data)
+        varies = [parse_vary(v, data) for v in args.vary]
+        if len({k for k, _ in varies}) != len(varies):
+            raise CaseError("--vary: a key is given twice")
+        if args.jobs is not None and args.jobs < 1:
+            raise CaseError("--jobs: must be >= 1")
+        grid_cases(data, varies)  # every point valid before anything is computed
+    except CaseError as err:
+        print(f"wingaero: {err}", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        ds = sweep(data, varies, engine, args.frequencies)
+    out = datasets.write(ds, args.output.stem, args.output.parent)
+    print(f"{ds.flutter_speed.size} points written to {out}", file=sys.stderr)
+    print(json.dumps({"output": str(out), "dimensions": dict(ds.flutter_speed.sizes)}))
+    return 0
+
+
+def add_parser(sub):
+    from pathlib import Path
+    p = sub.add_parser("sweep", help="analyze a case over a grid of any of its numbers; write a CF netCDF dataset")
+    p.add_argument("case", help="TOML case file, or the name of a packaged example")
+    p.add_argument("--vary", action="append", required=True, metavar="KEY=SPEC",
+                   help="a dotted key of the case file and its values: START:STOP:STEP (STOP included) or "
+                        "V1,V2,... (repeat for more dimensions)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="the netCDF file to write (.nc)")
+    p.add_argument("--frequencies", type=int, default=3, help="natural frequencies per point (default 3)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    p.set_defaults(run=run)
