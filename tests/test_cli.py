@@ -4,6 +4,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -216,3 +217,25 @@ def test_the_paper_wing_is_an_ordinary_case_file():
     # two certified answers (different reported sets refine differently): within twice the tolerance
     assert out["configurations"]["tip store"]["flutter_speed_m_s"] == pytest.approx(r.values["flutter_speed_m_s"],
                                                                                       rel=2e-6)
+
+
+def test_plot_draws_the_vg_diagram_and_the_modes(tmp_path):
+    picture = tmp_path / "goland.png"
+    res = run("analyze", "goland", "--plot", str(picture))
+    assert res.returncode == 0, res.stderr
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 20_000
+    bad = run("analyze", "goland", "--plot", str(tmp_path / "goland.txt"))
+    assert bad.returncode == 2 and "--plot" in bad.stderr and not (tmp_path / "goland.txt").exists()
+
+
+def test_figure_datasets_mark_the_certified_flutter_point():
+    """The V-g diagram drawn by --plot crosses zero where analyze puts the flutter point (p-k on the same
+    matrices: a consistency check of the picture, not an independent solution)."""
+    from wingaero.cases import analyze, figure_datasets, load_case
+    case = load_case("goland")
+    res = analyze(case, 3)
+    vg, shapes = figure_datasets(case, res)
+    g = vg.damping.sel(mode=res["flutter_mode"])
+    v = res["flutter_speed_m_s"]
+    assert float(g.sel(speed=slice(None, 0.99 * v)).max()) < 0 < float(g.sel(speed=slice(1.01 * v, None)).min())
+    np.testing.assert_allclose(shapes.frequency.values, res["natural_frequencies_hz"][:3], rtol=1e-12)

@@ -1,6 +1,5 @@
 """wingaero sweep: any number of a case file over a grid, each point what analyze reports."""
 import json
-from pathlib import Path
 import subprocess
 import sys
 

@@ -324,3 +324,19 @@ def analyze(case, frequencies=8):
     if case.configurations:
         out["configurations"] = {name: _results(case, wing, frequencies) for name, wing in case.configurations}
     return out
+
+
+def figure_datasets(case, result, branches=6, points=150):
+    """The V-g/V-f (p-k) and the in-vacuo mode shapes of a case's wing at the discretization ``result``
+    (from :func:`analyze`) was certified at, for :func:`wingaero.plotting.case_figure`. The speeds run to
+    1.25 V_F, or to the search limit when there is no flutter."""
+    from .flutter import FlutterSystem
+    from .vibration import vibration_dataset
+    d = result["discretization"]
+    disc = Discretization(d["terms"], d["basis"], d["elements"])
+    system = FlutterSystem(case.wing, case.flow, disc)
+    v = result["flutter_speed_m_s"]
+    top = min(1.25 * v, case.max_speed) if v is not None else case.max_speed
+    speeds = np.linspace(top / points, top, points)
+    vg = system.vg_dataset(speeds, roots=system.pk_sweep(speeds, branches)) if case.flow.density > 0 else None
+    return vg, vibration_dataset(case.wing, disc, count=3)

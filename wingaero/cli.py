@@ -44,6 +44,19 @@ def _summary(res):
     return "\n".join(lines)
 
 
+def _plot(case, res, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    from .cases import figure_datasets
+    from .plotting import case_figure
+    vg, shapes = figure_datasets(case, res)
+    if vg is None:
+        print("wingaero: --plot: no V-g diagram in vacuum (flow.density = 0)", file=sys.stderr)
+        return
+    case_figure(vg, shapes, res).savefig(path, dpi=120)
+    print(f"picture written to {path}", file=sys.stderr)
+
+
 def main(argv=None):
     parser = _Parser(prog="wingaero", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -51,6 +64,7 @@ def main(argv=None):
     p.add_argument("case", nargs="?", help="TOML case file, or the name of a packaged example (see --list)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--list", action="store_true", help="list the packaged example cases")
+    p.add_argument("--plot", metavar="OUT", help="also draw V-g, V-f and the mode shapes to OUT (.png, .svg or .pdf)")
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .reproduce import add_parser as add_reproduce
@@ -74,11 +88,14 @@ def main(argv=None):
         return 0
     if args.command == "analyze" and args.case is None:
         parser.error("analyze: a case file or example name is required (or --list)")
+    if args.command == "analyze" and args.plot and not args.plot.lower().endswith((".png", ".svg", ".pdf")):
+        parser.error(f"analyze --plot {args.plot}: the picture is a .png, .svg or .pdf file")
     if args.command == "analyze":
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                res = analyze(load_case(args.case))
+                case = load_case(args.case)
+                res = analyze(case)
             for message in dict.fromkeys(str(w.message).splitlines()[0] for w in caught):
                 print(f"wingaero: warning: {message}", file=sys.stderr)
         except (np.linalg.LinAlgError, FloatingPointError) as err:
@@ -89,6 +106,8 @@ def main(argv=None):
             print(f"wingaero: {err}", file=sys.stderr)
             return 2
         print(json.dumps(res, allow_nan=False) if args.json else _summary(res))
+        if args.plot:
+            _plot(case, res, args.plot)
         return 0
     return args.run(args)
 

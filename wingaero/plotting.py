@@ -91,3 +91,33 @@ def vg_figure(ds, modes=None):
     _finish(ax1, "", "damping g")
     _finish(ax2, "free-stream speed V [m/s]", "frequency [Hz]")
     return fig
+
+
+def case_figure(vg, shapes, result):
+    """What a user looks at first for one case: V-g and V-f (p-k, the flutter point marked) and the
+    in-vacuo mode shapes. ``vg`` from :meth:`~wingaero.flutter.FlutterSystem.vg_dataset`, ``shapes`` from
+    :func:`~wingaero.vibration.vibration_dataset`, ``result`` from :func:`wingaero.cases.analyze`."""
+    fig, axes = plt.subplots(3, 1, figsize=(7, 9.5))
+    ax_g, ax_f, ax_m = axes
+    for i, mode in enumerate(vg.mode.values):
+        ax_g.plot(vg.speed, vg.damping.sel(mode=mode), color=f"C{i}", label=f"branch {mode}")
+        ax_f.plot(vg.speed, vg.frequency.sel(mode=mode), color=f"C{i}", label=f"branch {mode}")
+    ax_g.axhline(0.0, color="k", lw=0.8)
+    v = result["flutter_speed_m_s"]
+    if v is not None:
+        for ax, y in ((ax_g, 0.0), (ax_f, result["flutter_frequency_hz"])):
+            ax.axvline(v, color="k", ls=":", lw=0.8)
+            ax.plot([v], [y], "k*", ms=11, label=f"flutter: {v:.4g} m/s, branch {result['flutter_mode']}")
+    limit = result["flutter_search_limit_m_s"]
+    title = result["title"] + ("" if v is not None else f": no flutter below {limit:g} m/s")
+    _finish(ax_g, "", "damping g = 2 Re(p) / Im(p)", title)
+    _finish(ax_f, "free-stream speed V [m/s]", "frequency [Hz]")
+    b = float(shapes.attrs.get("semichord", 1.0))
+    for i, mode in enumerate(shapes.mode.values):
+        f = float(shapes.frequency.sel(mode=mode))
+        ax_m.plot(shapes.eta, shapes.h.sel(mode=mode) / b, color=f"C{i}", label=f"mode {mode}, {f:.4g} Hz: h / b")
+        ax_m.plot(shapes.eta, shapes.theta.sel(mode=mode), "--", color=f"C{i}", label=f"mode {mode}: theta [rad]")
+    _finish(ax_m, "spanwise station eta = x2 / l", "in-vacuo mode shape")
+    ax_m.legend(fontsize="x-small", ncol=2)
+    fig.tight_layout()
+    return fig

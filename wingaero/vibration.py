@@ -42,4 +42,5 @@ def vibration_dataset(wing, discretization=Discretization(), count=5, eta=None):
                 "eta": ("eta", eta, {"units": "1", "long_name": "spanwise station x2/l"})})
     ds["angular_frequency"] = ("mode", omega[:count], {"units": "rad s-1", "long_name": "natural circular frequency"})
     ds["frequency"] = ("mode", omega[:count] / (2 * np.pi), {"units": "Hz", "long_name": "natural frequency"})
+    ds.attrs["semichord"] = float(b)
     return ds
