@@ -87,3 +87,14 @@ def test_bad_sweeps_exit_2_with_one_line(tmp_path, args, words):
 def test_output_must_be_netcdf(tmp_path):
     res = run("sweep", "goland", "--vary", "geometry.sweep=0,10", "-o", str(tmp_path / "x.csv"))
     assert res.returncode == 2 and "netCDF" in res.stderr
+
+
+def test_sensitivities_travel_into_the_dataset():
+    from wingaero.derivatives import flutter_derivatives
+    data = read_case_data("goland")
+    ds = sweep(data, [parse_vary("section.elastic_axis=0.3,0.33", data)], Engine(1), sensitivities=True)
+    var = ds.flutter_speed_derivative_section_elastic_axis
+    assert var.attrs["units"] == "m s-1" and "implicit function" in var.attrs["comment"]
+    ref = flutter_derivatives(assign(data, "section.elastic_axis", 0.33), ["section.elastic_axis"], tolerance=1e-6)
+    assert float(var.sel(section_elastic_axis=0.33)) == ref["section.elastic_axis"]["flutter_speed"]
+    assert ds.flutter_speed_derivative_section_elastic_axis.attrs["long_name"] == "d(flutter speed) / d(section.elastic_axis)"

@@ -106,9 +106,16 @@ def dimension(key):
 
 
 def _point(args):
-    """``analyze`` of one grid point (a top-level function, for the process pool)."""
-    data, frequencies = args
-    return analyze(parse_case(data), frequencies)
+    """``analyze`` of one grid point (a top-level function, for the process pool), and with ``keys`` the
+    flutter point's derivatives with respect to them (:func:`wingaero.derivatives.flutter_derivatives`)."""
+    data, frequencies, keys = args
+    case = parse_case(data)
+    out = analyze(case, frequencies)
+    if keys:
+        from .derivatives import flutter_derivatives
+        names = [n for n, _ in case.configurations] or [None]
+        out["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}
+    return out
 
 
 def grid_cases(data, varies):
@@ -130,22 +137,39 @@ def grid_cases(data, varies):
     return cases
 
 
-def sweep(data, varies, engine=None, frequencies=3):
+def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
     """The results of :func:`wingaero.cases.analyze` over the grid of ``varies`` as a CF dataset.
 
     ``data``: the case file's dictionary; ``varies``: [(key, values)] from :func:`parse_vary`.
+    ``sensitivities``: add the flutter speed's and frequency's derivatives with respect to
+    every varied key at every point (``flutter_speed_derivative_<dimension>``, ...).
     """
     from .engine import Engine
     cases = grid_cases(data, varies)
-    results = (engine or Engine()).map(_point, [(c, frequencies) for c in cases], "sweep")
+    keys = [k for k, _ in varies] if sensitivities else None
+    results = (engine or Engine()).map(_point, [(c, frequencies, keys) for c in cases], "sweep")
     shape = tuple(v.size for _, v in varies)
     dims = tuple(dimension(k) for k, _ in varies)
     names = list(results[0].get("configurations", {}))
     rows = [[r["configurations"][n] for n in names] for r in results] if names else [[r] for r in results]
+    if sensitivities:
+        for r, row in zip(results, rows):
+            for name, res in zip(names or [None], row):
+                res["derivatives"] = r["derivatives"][name]
     ds = _dataset(rows, shape, dims, frequencies, names)
     for (key, values), dim in zip(varies, dims):
-        last = key.split(".")[-1]
-        ds.coords[dim] = (dim, values, {"units": UNITS.get(last, "1"), "long_name": key, "case_key": key})
+        unit = UNITS.get(key.split(".")[-1], "1")
+        ds.coords[dim] = (dim, values, {"units": unit, "long_name": key, "case_key": key})
+        if sensitivities:
+            per = "" if unit == "1" else f" ({unit})-1"
+            for name, result_unit, long_name in (("flutter_speed", "m s-1", "flutter speed"),
+                                                 ("flutter_frequency", "Hz", "flutter frequency")):
+                values_ = np.array([[np.nan if r["derivatives"] is None else r["derivatives"][key][name]
+                                     for r in row] for row in rows], float).reshape(ds.flutter_speed.shape)
+                methods = {r["derivatives"][key]["method"] for row in rows for r in row if r["derivatives"]}
+                ds[f"{name}_derivative_{dim}"] = (ds.flutter_speed.dims, values_, {
+                    "units": f"{result_unit}{per}", "long_name": f"d({long_name}) / d({key})",
+                    "comment": "by " + " and ".join(sorted(methods)) + " (wingaero.derivatives); NaN without flutter"})
     title = results[0]["title"]
     return finalize(ds, f"Sweep of {title!r}: " + ", ".join(k for k, _ in varies),
                     {"case": data, "vary": {k: v.tolist() for k, v in varies}},
@@ -234,7 +258,7 @@ def run(args):
         print(f"wingaero: {err}", file=sys.stderr)
         return 2
     with open_engine(args.jobs, args.dask) as engine:
-        ds = sweep(data, varies, engine, args.frequencies)
+        ds = sweep(data, varies, engine, args.frequencies, args.sensitivities)
     out = datasets.write(ds, args.output.stem, args.output.parent)
     print(f"{ds.flutter_speed.size} points written to {out}", file=sys.stderr)
     print(json.dumps({"output": str(out), "dimensions": dict(ds.flutter_speed.sizes)}))
@@ -250,6 +274,8 @@ def add_parser(sub):
                         "V1,V2,... (repeat for more dimensions)")
     p.add_argument("-o", "--output", type=Path, required=True, help="the netCDF file to write (.nc)")
     p.add_argument("--frequencies", type=int, default=3, help="natural frequencies per point (default 3)")
+    p.add_argument("--sensitivities", action="store_true",
+                   help="add d(flutter speed)/d(key) and d(flutter frequency)/d(key) for every varied key")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
     p.set_defaults(run=run)

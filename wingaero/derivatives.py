@@ -1,0 +1,128 @@
+"""Sensitivities of the flutter point to any number of a case file, by the implicit-function theorem.
+
+At flutter the k-method eigenvalue mu of A(k, p) = K(p)^-1 [M(p) + A_aero(k, p)] is real,
+mu = 1 / omega_F^2, so g = Im(mu) / Re(mu) = 0 defines k_F(p). With right and left
+eigenvectors x, y, the eigenvalue moves by d mu = y^H dA x / (y^H x); hence
+
+    dk_F/dp = -Im(mu_p) / Im(mu_k),     d omega_F/dp = -omega_F^3 / 2 * Re(mu_p + mu_k dk_F/dp),
+    dV_F/dp = V_F (d omega_F/omega_F - dk_F/k_F + d ln(b / cos Lambda)/dp),
+
+with mu_p, mu_k the eigenvalue's partial derivatives. The matrix derivatives dA/dp and
+dA/dk are central differences of the assembled matrices in the coordinates of the point
+itself (the reduction T of the point is kept, which leaves first-order eigenvalue changes
+exact: the condensed coordinates carry neither inertia nor load). A number that moves the
+element breaks (a store's station) changes the trial functions themselves; its derivative
+is the central difference of the certified flutter point instead, and says so.
+"""
+import numpy as np
+
+from .aerodynamics import StripTheory
+from .cases import parse_case
+from .convergence import certified_analysis
+from .flutter import FlutterSystem
+from .galerkin import GalerkinModel, element_breaks
+from .sweep import assign
+
+#: relative step of the matrix differences (round-off ~1e-16 / step, truncation ~step^2)
+MATRIX_STEP = 1e-5
+
+
+def _step(value):
+    return MATRIX_STEP * max(abs(value), 1.0)
+
+
+def _wing(data, configuration):
+    case = parse_case(data)
+    wing = dict(case.configurations)[configuration] if configuration else case.wing
+    return case, wing
+
+
+def _value(data, key):
+    node = data
+    for part in key.split("."):
+        node = node[int(part)] if isinstance(node, list) else node.get(part, {})
+    return float(node) if isinstance(node, (int, float)) else None
+
+
+def _matrices(system, wing, flow):
+    """K^-1 M and the aerodynamic matrices of ``wing`` in ``system``'s reduced coordinates."""
+    model = GalerkinModel(wing, system.model.discretization)
+    T = system.T
+    K, M = T.T @ model.K @ T, T.T @ model.M @ T
+    return np.linalg.inv(K), M, StripTheory(model, flow, T)
+
+
+def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_speed=None):
+    """d(flutter speed)/dp [m/s per unit] and d(flutter frequency)/dp [Hz per unit] for each ``key``.
+
+    ``data``: a case file's dictionary; ``configuration``: the name of one of its
+    ``[[configurations]]`` (default: the case's own wing). Returns {key: {"flutter_speed",
+    "flutter_frequency", "method"}} with method "implicit function" or "central difference"
+    (keys that move element breaks), or None when the wing does not flutter below the limit.
+    """
+    case, wing = _wing(data, configuration)
+    limit = case.max_speed if max_speed is None else max_speed
+    r = certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False, warn=False)
+    system, point = r.state
+    if point is None or point.speed is None:
+        return None
+    mu0 = 1 / point.angular_frequency**2
+    kf, wf, vf = point.reduced_frequency, point.angular_frequency, point.speed
+
+    def eigen(Kinv, M, aero, k):
+        return np.linalg.eig(Kinv @ (M + aero.matrix(np.array(k))))
+
+    lam, right = eigen(system._Kinv, system.M, system.aero, kf)
+    i = int(np.argmin(np.abs(lam - mu0)))
+    lam_left, left = np.linalg.eig((system._Kinv @ (system.M + system.aero.matrix(np.array(kf)))).conj().T)
+    j = int(np.argmin(np.abs(lam_left - np.conj(lam[i]))))
+    x, y = right[:, i], left[:, j]
+    norm = y.conj() @ x
+
+    def mu_rate(dA):
+        return (y.conj() @ dA @ x) / norm
+
+    hk = 1e-6 * kf
+    dA_dk = system._Kinv @ (system.aero.matrix(np.array(kf + hk)) - system.aero.matrix(np.array(kf - hk))) / (2 * hk)
+    mu_k = mu_rate(dA_dk)
+    out = {}
+    for key in keys:
+        p0 = _value(data, key)
+        if p0 is None:
+            raise ValueError(f"{key}: not a number of this case")
+        h = _step(p0)
+        sides = [_wing(assign(data, key, p0 + s * h), configuration) for s in (1, -1)]
+        same_layout = all(np.array_equal(element_breaks(w), element_breaks(wing)) and
+                          GalerkinModel(w, system.model.discretization).ndof == system.model.ndof and
+                          FlutterSystem(w, c.flow, system.model.discretization).T.shape == system.T.shape
+                          for c, w in sides)
+        if not same_layout:
+            out[key] = _central_difference(data, key, configuration, p0, tolerance, limit)
+            continue
+        A = [Kinv @ (M + aero.matrix(np.array(kf))) for Kinv, M, aero in (_matrices(system, w, c.flow) for c, w in sides)]
+        mu_p = mu_rate((A[0] - A[1]) / (2 * h))
+        dk = -mu_p.imag / mu_k.imag
+        dmu_real = (mu_p + mu_k * dk).real
+        dw = -0.5 * wf**3 * dmu_real
+        factor = [w.semichord / np.cos(w.sweep_rad) for _, w in sides]
+        dlnF = (np.log(factor[0]) - np.log(factor[1])) / (2 * h)
+        dv = vf * (dw / wf - dk / kf + dlnF)
+        out[key] = {"flutter_speed": float(dv), "flutter_frequency": float(dw / (2 * np.pi)),
+                    "method": "implicit function"}
+    return out
+
+
+def _central_difference(data, key, configuration, p0, tolerance, limit, relative_step=1e-4):
+    """Central difference of the certified flutter point: the derivative when the trial functions move."""
+    h = relative_step * max(abs(p0), 1.0)
+    values = []
+    for s in (1, -1):
+        case, wing = _wing(assign(data, key, p0 + s * h), configuration)
+        r = certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False, warn=False)
+        values.append(r.values)
+    if any(v["flutter_speed_m_s"] is None for v in values):
+        return {"flutter_speed": np.nan, "flutter_frequency": np.nan, "method": "central difference"}
+    return {"flutter_speed": (values[0]["flutter_speed_m_s"] - values[1]["flutter_speed_m_s"]) / (2 * h),
+            "flutter_frequency": (values[0]["flutter_frequency_hz"] - values[1]["flutter_frequency_hz"]) / (2 * h),
+            "method": "central difference"}
+
