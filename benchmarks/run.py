@@ -81,5 +81,29 @@ def main():
         print(f"  sweep of {len(sub)} points, 1 process: {time.perf_counter() - t:.2f} s")
 
 
+def sweeps():
+    """wingaero sweep of the plate wing with a tip store: points per second on 1 and 2 processes and on a
+    2-worker Dask LocalCluster, 181 ply angles and 181 ply angles x 45 sweep angles."""
+    from wingaero.cases import read_case_data
+    from wingaero.engine import open_engine
+    from wingaero.sweep import parse_vary, sweep
+    data = read_case_data("graphite-epoxy-plate")
+    data["stores"] = [{"position": 1.0, "mass_ratio": 0.1, "cg_offset": -0.4, "radius_of_gyration": 0.25}]
+    ply = [parse_vary("section.plies.0.angle=-90:90:1", data)]
+    grid = ply + [parse_vary("geometry.sweep=-44:44:2", data)]
+    for label, varies, engines in (("181 points", ply, ((1, None), (2, None), (2, "local"))),
+                                   ("181 x 45 points", grid, ((2, None),))):
+        for jobs, dask in engines:
+            with open_engine(jobs, dask) as engine:
+                t = time.perf_counter()
+                ds = sweep(data, varies, engine)
+                t = time.perf_counter() - t
+            n = ds.flutter_speed.size
+            where = f"{jobs} processes" if dask is None else f"a {jobs}-worker LocalCluster"
+            print(f"sweep, {label}, {where}: {t:.1f} s = {n / t:.1f} points/s ({1e3 * t / n:.1f} ms a point); "
+                  f"{int(ds.has_flutter.sum())} flutter, largest error {float(ds.discretization_error.max()):.1e}")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+    sweeps() if sys.argv[1:] == ["sweep"] else main()

@@ -1,4 +1,4 @@
-"""Command line: ``wingaero analyze CASE.toml [--json]``, ``wingaero claims [--json]``, ``wingaero reproduce``.
+"""Command line: ``wingaero analyze CASE.toml [--json] [--plot OUT]``, ``wingaero sweep``, ``wingaero claims``, ``wingaero reproduce``.
 
 Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr).
 """
