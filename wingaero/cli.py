@@ -1,4 +1,4 @@
-"""Command line: ``wingaero analyze CASE.toml [--json] [--plot OUT]``, ``wingaero sweep``, ``wingaero claims``, ``wingaero reproduce``.
+"""Command line: ``wingaero analyze CASE.toml [--json] [--plot OUT]``, ``wingaero sweep``, ``wingaero tailor``, ``wingaero claims``, ``wingaero reproduce``.
 
 Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr).
 """
@@ -69,8 +69,10 @@ def main(argv=None):
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .reproduce import add_parser as add_reproduce
     from .sweep import add_parser as add_sweep
+    from .tailor import add_parser as add_tailor
     add_reproduce(sub)
     add_sweep(sub)
+    add_tailor(sub)
     args = parser.parse_args(argv)
     if args.command == "claims":
         from .claims import evaluate, load_datasets

@@ -52,17 +52,19 @@ def _matrices(system, wing, flow):
     return np.linalg.inv(K), M, StripTheory(model, flow, T)
 
 
-def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_speed=None):
+def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_speed=None, result=None):
     """d(flutter speed)/dp [m/s per unit] and d(flutter frequency)/dp [Hz per unit] for each ``key``.
 
     ``data``: a case file's dictionary; ``configuration``: the name of one of its
     ``[[configurations]]`` (default: the case's own wing). Returns {key: {"flutter_speed",
     "flutter_frequency", "method"}} with method "implicit function" or "central difference"
     (keys that move element breaks), or None when the wing does not flutter below the limit.
+    ``result``: the point's certified flutter analysis, when already computed.
     """
     case, wing = _wing(data, configuration)
     limit = case.max_speed if max_speed is None else max_speed
-    r = certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False, warn=False)
+    r = result or certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False,
+                                     warn=False)
     system, point = r.state
     if point is None or point.speed is None:
         return None
