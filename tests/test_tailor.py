@@ -8,8 +8,8 @@ import pytest
 
 from wingaero.cases import example, read_case_data
 from wingaero.engine import Engine
-from wingaero.sweep import parse_vary, sweep
-from wingaero.tailor import _constraints, evaluate, margins, tailor
+from wingaero.sweep import parse_vary
+from wingaero.tailor import _constraints, design_map, evaluate, tailor
 
 
 def plate_with_configurations():
@@ -30,8 +30,8 @@ def tailored():
 def test_the_robust_design_beats_a_fine_scan(tailored):
     """A scan at 1 deg knows the answer to within its resolution: the refined design is at least as good."""
     data, result, _ = tailored
-    scan = sweep(data, [parse_vary("section.plies.0.angle=-45:45:1", data)], Engine(2), frequencies=1)
-    _, robust = margins(scan, float(scan.search_limit.max()))
+    scan = design_map(data, [parse_vary("section.plies.0.angle=-45:45:1", data)], Engine(2))
+    robust = scan.margin
     best = float(robust.max())
     assert result["margin_m_s"] >= best * (1 - 1e-9)
     assert abs(result["design"]["section.plies.0.angle"] - float(robust.idxmax())) <= 1.0

@@ -80,7 +80,7 @@ class Engine:
         if self.client is not None:
             return self.client.gather(self.client.map(func, items, pure=False))
         bar = dict(total=len(items), desc=desc, disable=None, leave=False, file=sys.stderr)
-        if self.jobs <= 1 or len(items) < 8:
+        if self.jobs <= 1 or len(items) < 2:
             return [func(i) for i in tqdm(items, **bar)]
         chunk = max(1, len(items) // (8 * self.jobs))
         with _single_threaded_blas():

@@ -5,8 +5,7 @@ The robust margin of a design x (numbers of the case file: ply angles, ...) is
     m(x) = min over configurations c of min(V_F,c(x), V_D,c(x)),
 
 with "none below the search limit" counted as ``solution.max_speed``. It is maximised in two
-stages: a map of m on a coarse grid over the design box (a :func:`wingaero.sweep.sweep`, in
-parallel), then, from the best grid point, a local refinement of the epigraph problem
+stages: a map of m on a coarse grid over the design box (:func:`design_map`, in parallel), then, from the best grid point, a local refinement of the epigraph problem
 
     maximise t  subject to  t <= V_F,c(x), t <= V_D,c(x) for every c,  x in the box,
 
@@ -21,12 +20,13 @@ import math
 
 import numpy as np
 import scipy.optimize
+import xarray as xr
 
 from .cases import CaseError, analyze, parse_case
 from .convergence import certified_analysis
 from .datasets import finalize
 from .derivatives import flutter_derivatives
-from .sweep import assign, numeric_keys, sweep
+from .sweep import UNITS, assign, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
 MAP_POINTS = {1: 37, 2: 19, 3: 8}
@@ -55,14 +55,6 @@ def with_design(data, keys, x):
     return data
 
 
-def margins(ds, limit):
-    """Per configuration: min(V_F, V_D) with "none" counted as the search limit; and the robust margin."""
-    own = np.fmin(ds.flutter_speed.fillna(limit), ds.divergence_speed.fillna(limit))
-    if "configuration" in own.dims:
-        return own, own.min("configuration")
-    return own, own
-
-
 def evaluate(data, keys, x):
     """analyze at design ``x``: (robust margin, critical configuration, {name: results})."""
     case = parse_case(with_design(data, keys, x))
@@ -74,11 +66,11 @@ def evaluate(data, keys, x):
     return own[critical], critical, per
 
 
-def _speeds(data, keys, x):
+def _speeds(data, keys, x, quantities=("divergence", "flutter")):
     """Certified divergence and flutter of every configuration at design ``x``: {name: Certified}."""
     case = parse_case(with_design(data, keys, x))
     wings = list(case.configurations) or [(None, case.wing)]
-    return case, {name: certified_analysis(wing, case.flow, case.max_speed, ("divergence", "flutter"),
+    return case, {name: certified_analysis(wing, case.flow, case.max_speed, quantities,
                                            tolerance=case.tolerance, pk_check=False, warn=False)
                   for name, wing in wings}
 
@@ -103,70 +95,156 @@ def _constraints(data, keys, x, step):
                     if (i, s) not in sides:
                         xs = np.array(x, float)
                         xs[i] += s * step[i]
-                        sides[i, s] = _speeds(data, keys, xs)[1]
+                        sides[i, s] = _speeds(data, keys, xs, ("divergence",))[1]
                 ends = [sides[i, s][name].values["divergence_speed_m_s"] or limit for s in (1, -1)]
                 grad[i] = (ends[0] - ends[1]) / (2 * step[i])
         gradients.append(grad)
     return np.array(values), np.array(gradients)
 
 
-def refine(data, keys, bounds, x0, iterations=30):
-    """SLSQP on the epigraph problem from ``x0``; returns the design (None if it does not improve)."""
-    scale = np.array([hi - lo for lo, hi in bounds])
-    step = 1e-4 * scale
+def refine(data, keys, bounds, x0, radius, iterations=10, moves=4):
+    """SLSQP on the epigraph problem in a box of half-width ``radius`` (a grid spacing) around ``x0``,
+    repeated from each improvement (at most ``moves`` times). The linearised constraints are trusted
+    only that far, because V_F bends and jumps where branches trade places: a step that does not
+    improve the margin is halved until it does (or given up), and the next box is no larger than it."""
+    lo, hi = np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds])
+    step = 1e-4 * (hi - lo)
     cache = {}
 
-    def at(z):
-        key = tuple(np.round(z, 12))
+    def at(x):
+        key = tuple(np.round(x, 12))
         if key not in cache:
-            cache[key] = _constraints(data, keys, z[:-1], step)
+            cache[key] = _constraints(data, keys, x, step)
         return cache[key]
 
-    t0 = float(np.min(at(np.append(x0, 0.0))[0]))
-    z0 = np.append(x0, t0)
-    cons = {"type": "ineq", "fun": lambda z: at(z)[0] - z[-1],
-            "jac": lambda z: np.hstack([at(z)[1], -np.ones((at(z)[1].shape[0], 1))])}
-    res = scipy.optimize.minimize(lambda z: -z[-1] / t0, z0, jac=lambda z: np.append(np.zeros(len(keys)), -1 / t0),
-                                  bounds=list(bounds) + [(0.0, None)], constraints=[cons], method="SLSQP",
-                                  options={"maxiter": iterations, "ftol": 1e-9})
-    return np.clip(res.x[:-1], [b[0] for b in bounds], [b[1] for b in bounds])
+    x = np.array(x0, float)
+    for _ in range(moves):
+        box_lo, box_hi = np.maximum(lo, x - radius), np.minimum(hi, x + radius)
+        t0 = float(np.min(at(x)[0]))
+        scale = box_hi - box_lo
+
+        def design(u):
+            return box_lo + u[:-1] * scale
+
+        cons = {"type": "ineq", "fun": lambda u: at(design(u))[0] / t0 - u[-1],
+                "jac": lambda u: np.hstack([at(design(u))[1] * scale / t0, -np.ones((at(design(u))[0].size, 1))])}
+        u0 = np.append((x - box_lo) / scale, 1.0)
+        res = scipy.optimize.minimize(lambda u: -u[-1], u0, jac=lambda u: np.append(np.zeros(len(keys)), -1.0),
+                                      bounds=[(0.0, 1.0)] * len(keys) + [(0.0, None)], constraints=[cons],
+                                      method="SLSQP", options={"maxiter": iterations, "ftol": 1e-10})
+        proposal = np.clip(design(res.x), box_lo, box_hi)
+        # backtrack along the step: past a jump of V_F (a branch taking over) the linearisation is wrong
+        for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
+            new = x + fraction * (proposal - x)
+            if np.min(at(new)[0]) > np.min(at(x)[0]):
+                break
+        else:
+            break
+        on_edge = fraction == 1.0 and np.any((np.isclose(new, box_lo) & (box_lo > lo)) |
+                                             (np.isclose(new, box_hi) & (box_hi < hi)))
+        radius = radius if on_edge else np.maximum(np.abs(new - x), 1e-6 * (hi - lo))
+        x = new
+    return x
+
+
+def _design_point(data):
+    """Certified V_F, V_D and critical branch of every configuration of one design (for the process pool)."""
+    case = parse_case(data)
+    wings = list(case.configurations) or [("case", case.wing)]
+    out = {}
+    for name, wing in wings:
+        r = certified_analysis(wing, case.flow, case.max_speed, ("divergence", "flutter"), tolerance=case.tolerance,
+                               pk_check=False, warn=False)
+        v = r.values
+        out[name] = {"flutter_speed": v["flutter_speed_m_s"], "divergence_speed": v["divergence_speed_m_s"],
+                     "flutter_mode": v["flutter_mode"] or 0, "error": r.worst, "limit": case.max_speed}
+    return out
+
+
+def design_map(data, varies, engine=None):
+    """V_F, V_D, the critical branch and the margins of every configuration over a grid of designs."""
+    from .engine import Engine
+    cases = grid_cases(data, varies)
+    points = (engine or Engine()).map(_design_point, cases, "designs")
+    names = list(points[0])
+    shape = tuple(v.size for _, v in varies) + (len(names),)
+    dims = tuple(dimension(k) for k, _ in varies) + ("configuration",)
+
+    def collect(key, dtype=float):
+        return np.array([[np.nan if p[n][key] is None else p[n][key] for n in names] for p in points],
+                        dtype).reshape(shape)
+    limit = collect("limit")
+    vf, vd = collect("flutter_speed"), collect("divergence_speed")
+    own = np.fmin(np.where(np.isnan(vf), limit, vf), np.where(np.isnan(vd), limit, vd))
+    none = "NaN: none below the search limit"
+    coords = {dimension(k): (dimension(k), v, {"units": UNITS.get(k.split(".")[-1], "1"), "long_name": k,
+                                                "case_key": k}) for k, v in varies}
+    coords["configuration"] = ("configuration", names, {"units": "1", "long_name": "store configuration"})
+    return xr.Dataset({
+        "flutter_speed": (dims, vf, {"units": "m s-1", "long_name": "flutter speed V_F", "comment": none}),
+        "divergence_speed": (dims, vd, {"units": "m s-1", "long_name": "divergence speed V_D", "comment": none}),
+        "flutter_mode": (dims, collect("flutter_mode", np.int16), {"units": "1",
+                         "long_name": "critical branch, numbered by in-vacuo frequency (0: none)"}),
+        "configuration_margin": (dims, own, {"units": "m s-1", "long_name": "min(V_F, V_D) of each configuration, "
+                                 "none counted as the search limit"}),
+        "margin": (dims[:-1], own.min(axis=-1), {"units": "m s-1", "long_name": "robust margin: min over "
+                   "configurations of min(V_F, V_D)"}),
+        "critical_configuration": (dims[:-1], np.argmin(own, axis=-1).astype(np.int16), {
+            "units": "1", "long_name": "index along configuration of the configuration that sets the margin"}),
+        "discretization_error": (dims, collect("error"), {"units": "1",
+                                 "long_name": "largest estimated relative discretization error"}),
+    }, coords=coords)
+
+
+#: grid points the local refinement starts from (in parallel): the best, and the best ones that are not
+#: its neighbours on the grid (another basin: the margin has several where branches trade places)
+STARTS = 2
+
+
+def _starts(margin, varies, count):
+    """The ``count`` best grid designs, no two of them neighbours on the grid."""
+    chosen = []
+    for flat in np.argsort(-margin, axis=None):
+        index = np.array(np.unravel_index(flat, margin.shape))
+        if all(np.max(np.abs(index - c)) > 1 for c in chosen):
+            chosen.append(index)
+        if len(chosen) == count:
+            break
+    return [np.array([varies[i][1][j] for i, j in enumerate(c)]) for c in chosen]
+
+
+def _refine(args):
+    return refine(*args)
 
 
 def tailor(data, designs, engine=None, points=None):
     """The robust design over the box ``designs`` = [(key, lo, hi)], and the map it started from.
 
     Returns (result, map): result has ``design`` (key -> value), ``margin_m_s``,
-    ``critical_configuration`` and ``configurations`` (name -> flutter_speed_m_s,
-    divergence_speed_m_s, flutter_mode); map is the sweep dataset of the coarse grid with
-    ``margin`` (robust) and ``configuration_margin`` added.
+    ``critical_configuration``, ``configurations`` (name -> flutter_speed_m_s,
+    divergence_speed_m_s, flutter_mode) and ``grid_margin_m_s`` (the map's best); map is
+    :func:`design_map` on a grid of ``points`` per key (default :data:`MAP_POINTS`).
     """
+    from .engine import Engine
     keys = [k for k, _, _ in designs]
     n = points or MAP_POINTS.get(len(keys), 6)
     varies = [(k, np.round(np.linspace(lo, hi, n), 12)) for k, lo, hi in designs]
-    ds = sweep(data, varies, engine, frequencies=1)
-    limit = float(ds.search_limit.max())
-    own, robust = margins(ds, limit)
-    ds["margin"] = (robust.dims, robust.values, {"units": "m s-1", "long_name": "robust margin: min over "
-                    "configurations of min(V_F, V_D), none counted as the search limit"})
-    if "configuration" in own.dims:
-        ds["configuration_margin"] = (own.dims, own.values, {"units": "m s-1",
-                                      "long_name": "min(V_F, V_D) of each configuration, none counted as the limit"})
-    best = np.unravel_index(int(np.argmax(robust.values)), robust.shape)
+    ds = design_map(data, varies, engine)
+    robust = ds.margin.values
+    best = np.unravel_index(int(np.argmax(robust)), robust.shape)
     x_grid = np.array([varies[i][1][j] for i, j in enumerate(best)])
     bounds = [(lo, hi) for _, lo, hi in designs]
-    candidates = [x_grid]
-    try:
-        candidates.append(refine(data, keys, bounds, x_grid))
-    except (ValueError, np.linalg.LinAlgError):  # the refinement is an improvement, not a requirement
-        pass
-    scored = [(evaluate(data, keys, x), x) for x in candidates]
+    spacing = np.array([(hi - lo) / (n - 1) for _, lo, hi in designs])
+    starts = _starts(robust, varies, STARTS)
+    refined = (engine or Engine()).map(_refine, [(data, keys, bounds, x0, spacing) for x0 in starts], "refine")
+    scored = [(evaluate(data, keys, x), x) for x in [x_grid, *refined]]
     (margin, critical, per), x = max(scored, key=lambda s: s[0][0])
     result = {"design": {k: float(v) for k, v in zip(keys, x)}, "margin_m_s": float(margin),
               "critical_configuration": critical,
               "configurations": {name: {"flutter_speed_m_s": r["flutter_speed_m_s"],
                                         "divergence_speed_m_s": r["divergence_speed_m_s"],
                                         "flutter_mode": r["flutter_mode"]} for name, r in per.items()},
-              "grid_margin_m_s": float(robust.values[best])}
+              "grid_margin_m_s": float(robust[best])}
     ds.attrs.update(tailored_design=json.dumps(result["design"]), tailored_margin_m_s=result["margin_m_s"])
     return result, ds
 
