@@ -22,5 +22,10 @@ parts:
     chapters:
       - file: book/12-claims
       - file: book/13-assumptions
+  - caption: Beyond the paper
+    chapters:
+      - file: book/16-tailoring
+  - caption: Reference
+    chapters:
       - file: book/14-datasets
       - file: book/15-references
