@@ -76,7 +76,7 @@ def tailoring(fast=False, engine=None):
          "two_ply_critical_configuration": of(pair, "critical_configuration", pdims),
          "optimum_plies": _var(("optimum",), list(LAMINATES), "1", "equally thick plies of the laminate"),
          "optimum_ply_angle": _var(("optimum", "ply"), best, "degree", "paper ply angle of each ply of the robust "
-                                   "optimum (NaN: no such ply)"),
+                                   "optimum", comment="NaN: the laminate has no such ply"),
          "optimum_margin": _var(("optimum",), margin, "m s-1", "robust margin of the optimum"),
          "optimum_critical_configuration": _var(("optimum",), critical, "1", "index along configuration of the "
                                                 "configuration that sets the optimum's margin"),
