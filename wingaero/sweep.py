@@ -12,12 +12,14 @@ import copy
 import json
 import math
 import re
+import sys
 
 import numpy as np
 import xarray as xr
 
-from .cases import CaseError, analyze, parse_case
-from .datasets import finalize
+from .cases import CaseError, analyze, parse_case, read_case_data
+from .datasets import finalize, write
+from .engine import Engine, open_engine
 
 #: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
 UNITS = {"semispan": "m", "chord": "m", "sweep": "degree", "angle": "degree", "thickness": "m",
@@ -144,7 +146,6 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
     ``sensitivities``: add the flutter speed's and frequency's derivatives with respect to
     every varied key at every point (``flutter_speed_derivative_<dimension>``, ...).
     """
-    from .engine import Engine
     cases = grid_cases(data, varies)
     keys = [k for k, _ in varies] if sensitivities else None
     results = (engine or Engine()).map(_point, [(c, frequencies, keys) for c in cases], "sweep")
@@ -237,10 +238,6 @@ def _dataset(rows, shape, dims, frequencies, names):
 
 def run(args):
     """``wingaero sweep`` (see :func:`add_parser`)."""
-    import sys
-    from .cases import read_case_data
-    from .engine import open_engine
-    from . import datasets
     try:
         if args.output.suffix != ".nc":
             raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
@@ -259,7 +256,7 @@ def run(args):
         return 2
     with open_engine(args.jobs, args.dask) as engine:
         ds = sweep(data, varies, engine, args.frequencies, args.sensitivities)
-    out = datasets.write(ds, args.output.stem, args.output.parent)
+    out = write(ds, args.output.stem, args.output.parent)
     print(f"{ds.flutter_speed.size} points written to {out}", file=sys.stderr)
     print(json.dumps({"output": str(out), "dimensions": dict(ds.flutter_speed.sizes)}))
     return 0

@@ -17,15 +17,17 @@ kept only when it improves on the grid's best, and the reported margin is always
 """
 import json
 import math
+import sys
 
 import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from .cases import CaseError, analyze, parse_case
+from .cases import CaseError, analyze, parse_case, read_case_data
 from .convergence import certified_analysis
-from .datasets import finalize
+from .datasets import finalize, write
 from .derivatives import flutter_derivatives
+from .engine import Engine, open_engine
 from .sweep import UNITS, assign, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
@@ -149,21 +151,15 @@ def refine(data, keys, bounds, x0, radius, iterations=10, moves=4):
 
 def _design_point(data):
     """Certified V_F, V_D and critical branch of every configuration of one design (for the process pool)."""
-    case = parse_case(data)
-    wings = list(case.configurations) or [("case", case.wing)]
-    out = {}
-    for name, wing in wings:
-        r = certified_analysis(wing, case.flow, case.max_speed, ("divergence", "flutter"), tolerance=case.tolerance,
-                               pk_check=False, warn=False)
-        v = r.values
-        out[name] = {"flutter_speed": v["flutter_speed_m_s"], "divergence_speed": v["divergence_speed_m_s"],
-                     "flutter_mode": v["flutter_mode"] or 0, "error": r.worst, "limit": case.max_speed}
-    return out
+    case, results = _speeds(data, [], [])
+    return {"case" if name is None else name: {
+        "flutter_speed": r.values["flutter_speed_m_s"], "divergence_speed": r.values["divergence_speed_m_s"],
+        "flutter_mode": r.values["flutter_mode"] or 0, "error": r.worst, "limit": case.max_speed}
+        for name, r in results.items()}
 
 
 def design_map(data, varies, engine=None):
     """V_F, V_D, the critical branch and the margins of every configuration over a grid of designs."""
-    from .engine import Engine
     cases = grid_cases(data, varies)
     points = (engine or Engine()).map(_design_point, cases, "designs")
     names = list(points[0])
@@ -225,7 +221,6 @@ def tailor(data, designs, engine=None, points=None):
     divergence_speed_m_s, flutter_mode) and ``grid_margin_m_s`` (the map's best); map is
     :func:`design_map` on a grid of ``points`` per key (default :data:`MAP_POINTS`).
     """
-    from .engine import Engine
     keys = [k for k, _, _ in designs]
     n = points or MAP_POINTS.get(len(keys), 6)
     varies = [(k, np.round(np.linspace(lo, hi, n), 12)) for k, lo, hi in designs]
@@ -251,10 +246,6 @@ def tailor(data, designs, engine=None, points=None):
 
 def run(args):
     """``wingaero tailor`` (see :func:`add_parser`)."""
-    import sys
-    from .cases import read_case_data
-    from .engine import open_engine
-    from . import datasets
     try:
         if args.output is not None and args.output.suffix != ".nc":
             raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
@@ -281,7 +272,7 @@ def run(args):
         finalize(ds, f"Tailoring of {title!r}: " + ", ".join(k for k, _, _ in designs), {"case": data, "design": designs},
                  f"Robust margin (min over store configurations of min(V_F, V_D)) of {title!r} over a grid of "
                  + ", ".join(k for k, _, _ in designs) + ", with the refined robust design in the attributes.")
-        print(f"map written to {datasets.write(ds, args.output.stem, args.output.parent)}", file=sys.stderr)
+        print(f"map written to {write(ds, args.output.stem, args.output.parent)}", file=sys.stderr)
     public = {k: result[k] for k in ("design", "margin_m_s", "critical_configuration", "configurations")}
     if args.json:
         print(json.dumps(public))
