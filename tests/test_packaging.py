@@ -76,3 +76,28 @@ def test_the_conda_environment_installs_the_lock():
     env = (ROOT / "environment.yml").read_text()
     assert "-r requirements.txt" in env and "python=3.11" in env
     assert PYPROJECT["project"]["license"] == "MIT"  # an SPDX expression
+
+
+def test_no_import_cycle_inside_the_package():
+    """The package's modules import one way: no module reaches itself through relative imports
+    (those inside functions included), and the parallel engine imports nothing of the package."""
+    modules = {}
+    for path in (ROOT / "wingaero").rglob("*.py"):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    graph = {}
+    for name, path in modules.items():
+        package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+                targets |= {t for t in [target, *(f"{target}.{a.name}" for a in node.names)] if t in modules} - {name}
+        graph[name] = targets
+    assert graph["wingaero.engine"] == set()
+
+    def reaches(start, goal, seen):
+        return any(t == goal or (t not in seen and not seen.add(t) and reaches(t, goal, seen)) for t in graph[start])
+    cyclic = [name for name in graph if reaches(name, name, set())]
+    assert not cyclic, f"import cycles through {cyclic}"

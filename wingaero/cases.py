@@ -5,6 +5,7 @@ naming the key and what is allowed.
 """
 from dataclasses import dataclass
 from importlib import resources
+import copy
 import math
 import numbers
 import os
@@ -241,6 +242,20 @@ def example(name):
 def load_case(path):
     """Read and validate a TOML case file, or a packaged example by name; a problem is one :class:`CaseError` line."""
     return parse_case(read_case_data(path))
+
+
+def assign(data, key, value):
+    """A deep copy of the case dictionary ``data`` with the number at ``key`` set to ``value``."""
+    out = copy.deepcopy(data)
+    *path, last = key.split(".")
+    node = out
+    for part in path:
+        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return out
 
 
 def read_case_data(path):

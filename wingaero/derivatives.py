@@ -17,11 +17,10 @@ is the central difference of the certified flutter point instead, and says so.
 import numpy as np
 
 from .aerodynamics import StripTheory
-from .cases import parse_case
+from .cases import assign, parse_case
 from .convergence import certified_analysis
 from .flutter import FlutterSystem
 from .galerkin import GalerkinModel, element_breaks
-from .sweep import assign
 
 #: relative step of the matrix differences (round-off ~1e-16 / step, truncation ~step^2)
 MATRIX_STEP = 1e-5

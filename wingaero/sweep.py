@@ -8,7 +8,6 @@ anything is computed, and analysed like ``wingaero analyze`` (certified to
 ``solution.tolerance``); a case with ``[[configurations]]`` adds a ``configuration``
 dimension. The points run on a :class:`wingaero.engine.Engine`.
 """
-import copy
 import json
 import math
 import re
@@ -17,8 +16,9 @@ import sys
 import numpy as np
 import xarray as xr
 
-from .cases import CaseError, analyze, parse_case, read_case_data
+from .cases import CaseError, analyze, assign, parse_case, read_case_data
 from .datasets import finalize, write
+from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
 
 #: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
@@ -52,20 +52,6 @@ def numeric_keys(data):
     for table, names in OPTIONAL.items():
         keys += [f"{table}.{n}" for n in names if f"{table}.{n}" not in keys]
     return keys
-
-
-def assign(data, key, value):
-    """A deep copy of the case dictionary ``data`` with the number at ``key`` set to ``value``."""
-    out = copy.deepcopy(data)
-    *path, last = key.split(".")
-    node = out
-    for part in path:
-        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
-    return out
 
 
 def parse_values(spec, key):
@@ -114,7 +100,6 @@ def _point(args):
     case = parse_case(data)
     out = analyze(case, frequencies)
     if keys:
-        from .derivatives import flutter_derivatives
         names = [n for n, _ in case.configurations] or [None]
         out["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}
     return out

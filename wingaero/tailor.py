@@ -23,12 +23,12 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from .cases import CaseError, analyze, parse_case, read_case_data
+from .cases import CaseError, analyze, assign, parse_case, read_case_data
 from .convergence import certified_analysis
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
-from .sweep import UNITS, assign, dimension, grid_cases, numeric_keys
+from .sweep import UNITS, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
 MAP_POINTS = {1: 37, 2: 19, 3: 8}
