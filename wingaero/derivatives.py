@@ -98,7 +98,8 @@ def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_spee
                           FlutterSystem(w, c.flow, system.model.discretization).T.shape == system.T.shape
                           for c, w in sides)
         if not same_layout:
-            out[key] = _central_difference(data, key, configuration, p0, tolerance, limit)
+            # each point's error, over the step, is the derivative's: certify the two points far tighter
+            out[key] = _central_difference(data, key, configuration, p0, min(tolerance, 1e-10), limit)
             continue
         A = [Kinv @ (M + aero.matrix(np.array(kf))) for Kinv, M, aero in (_matrices(system, w, c.flow) for c, w in sides)]
         mu_p = mu_rate((A[0] - A[1]) / (2 * h))
