@@ -19,7 +19,6 @@ import numpy as np
 from .aerodynamics import StripTheory
 from .cases import assign, parse_case
 from .convergence import certified_analysis
-from .flutter import FlutterSystem
 from .galerkin import GalerkinModel, element_breaks
 
 #: relative step of the matrix differences (round-off ~1e-16 / step, truncation ~step^2)
@@ -43,9 +42,8 @@ def _value(data, key):
     return float(node) if isinstance(node, (int, float)) else None
 
 
-def _matrices(system, wing, flow):
-    """K^-1 M and the aerodynamic matrices of ``wing`` in ``system``'s reduced coordinates."""
-    model = GalerkinModel(wing, system.model.discretization)
+def _matrices(system, model, flow):
+    """K^-1, M and the aerodynamic matrices of ``model`` (a perturbed wing's) in ``system``'s reduced coordinates."""
     T = system.T
     K, M = T.T @ model.K @ T, T.T @ model.M @ T
     return np.linalg.inv(K), M, StripTheory(model, flow, T)
@@ -93,15 +91,15 @@ def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_spee
             raise ValueError(f"{key}: not a number of this case")
         h = _step(p0)
         sides = [_wing(assign(data, key, p0 + s * h), configuration) for s in (1, -1)]
-        same_layout = all(np.array_equal(element_breaks(w), element_breaks(wing)) and
-                          GalerkinModel(w, system.model.discretization).ndof == system.model.ndof and
-                          FlutterSystem(w, c.flow, system.model.discretization).T.shape == system.T.shape
-                          for c, w in sides)
+        models = [GalerkinModel(w, system.model.discretization) for _, w in sides]
+        same_layout = all(np.array_equal(element_breaks(w), element_breaks(wing)) and m.ndof == system.model.ndof
+                          and m.reduction().shape == system.T.shape for (_, w), m in zip(sides, models))
         if not same_layout:
             # each point's error, over the step, is the derivative's: certify the two points far tighter
             out[key] = _central_difference(data, key, configuration, p0, min(tolerance, 1e-10), limit)
             continue
-        A = [Kinv @ (M + aero.matrix(np.array(kf))) for Kinv, M, aero in (_matrices(system, w, c.flow) for c, w in sides)]
+        A = [Kinv @ (M + aero.matrix(np.array(kf)))
+             for Kinv, M, aero in (_matrices(system, m, c.flow) for (c, _), m in zip(sides, models))]
         mu_p = mu_rate((A[0] - A[1]) / (2 * h))
         dk = -mu_p.imag / mu_k.imag
         dmu_real = (mu_p + mu_k * dk).real
