@@ -22,6 +22,7 @@ parts:
     chapters:
       - file: book/12-claims
       - file: book/13-assumptions
+      - file: book/17-calibration
   - caption: Beyond the paper
     chapters:
       - file: book/16-tailoring

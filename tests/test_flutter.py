@@ -96,9 +96,10 @@ def test_vg_dataset_is_complete(goland_system):
 
 
 def test_hump_mode_is_caught_whatever_the_grid():
-    """Paper wing, tip store, phi = 5 deg: branch 3 is unstable only over a band of speeds (Fig. 10)."""
-    from wingaero.paper import load_paper_case
-    case = load_paper_case()
+    """The paper wing as assumed before the calibration (AR 6), tip store, phi = 5 deg: branch 3 is unstable only
+    over a band of speeds (Fig. 10)."""
+    from wingaero.studies.calibration import FORMER, paper_case
+    case = paper_case(FORMER)
     system = FlutterSystem(case.wing(5.0, 0.0, "tip store"), case.flow, Discretization(8))
     vmax = case.max_speed
     fine = system.flutter(vmax, points=60)

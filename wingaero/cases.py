@@ -40,7 +40,7 @@ _MATERIAL = {"E1": True, "E2": True, "G12": True, "G13": True, "G23": False, "nu
 _STORE = {"position": True, "mass": False, "mass_ratio": False, "cg_offset": False, "radius_of_gyration": False}
 _CONFIGURATION = {"name": True, "stores": False}
 #: the paper's own conventions, for a case that reproduces it (read by wingaero.paper; analyze ignores them)
-_PAPER = {"ply_angle_sense": True}
+_PAPER = {"ply_angle_sense": True, "store_offset_reading": False}
 _FLOW = {"density": False, "lift_curve_slope": False, "theodorsen": False,
          "aerodynamic_center": False, "swept_apparent_mass": False}
 _SOLUTION = {"terms": False, "basis": False, "elements": False, "tolerance": False, "max_speed": False}
@@ -200,6 +200,9 @@ def parse_case(data):
         if paper["ply_angle_sense"] not in ("clockwise", "counter-clockwise"):
             raise CaseError(f"paper.ply_angle_sense: must be 'clockwise' or 'counter-clockwise' "
                             f"(got {paper['ply_angle_sense']!r})")
+        if paper.get("store_offset_reading", "aft") not in ("aft", "ahead"):
+            raise CaseError(f"paper.store_offset_reading: must be 'aft' or 'ahead' "
+                            f"(got {paper['store_offset_reading']!r})")
         flow = _flow(data.get("flow", {}))
         solution = _table(data.get("solution", {}), "solution", _SOLUTION)
         fixed = "terms" in solution

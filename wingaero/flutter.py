@@ -179,7 +179,7 @@ class FlutterSystem:
                     candidates.append((min(V[j - 1, m], Vn), m, None, (k[j + 1], k[j - 1]), shapes[j][:, m]))
         return candidates, k.size
 
-    def flutter(self, max_speed=1000.0, points=24, pk_check=True):
+    def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
 
         Every branch is stable as V -> 0, so the lowest-speed neutral point (g = 0)
@@ -187,11 +187,12 @@ class FlutterSystem:
         flutter V(k) often turns back, so the sign of dg/dV along a k-branch is no
         guide). Crossings on the k-grid are refined by Brent's method; interior
         maxima of g just below zero are maximised first so that a hump mode unstable
-        only between two grid points is caught.
+        only between two grid points is caught. ``branch`` (1-based): the onset of that branch alone.
         """
         if self.flow.density == 0:
             return FlutterPoint(None, None, None, None, max_speed)
         candidates, evaluations = self._candidates(max_speed, points)
+        candidates = [c for c in candidates if branch is None or c[1] == branch - 1]
         best = None
         for v_low, m, k_lo, k_hi, ref in sorted(candidates, key=lambda c: c[0]):
             if best is not None and v_low > best[0]:

@@ -40,6 +40,11 @@ class PaperCase:
         x2 outboard, x3 up, seen from above), in which the paper's ply angle turns the
         fibres away from the chordwise x1 axis. The paper's text says counter-clockwise;
         its Figs. 6-10 are reproduced with clockwise, a mirror image (book, "Assumptions")
+    store_offset_reading : "aft" | "ahead"  how the paper's epsilon = E_p / c is read: "aft"
+        as its definition says (our store's cg_offset = epsilon), "ahead" as its printed
+        equations couple the store (cg_offset = -epsilon; book, "Derivation", "Where the
+        printed paper differs")
+    warping : "restrained" | "free"  the root's warping condition (Fig. 3 compares both)
     wing_store_mass, tip_store_mass : float  mu_W, mu_T [-]
     wing_store_offset, tip_store_offset : float  epsilon_W, epsilon_T [-]
     wing_store_position : float  eta_W [-]
@@ -53,6 +58,8 @@ class PaperCase:
     air_density: float = 1.225
     store_radius_of_gyration: float = 0.25
     ply_angle_sense: str = "clockwise"
+    store_offset_reading: str = "aft"
+    warping: str = "restrained"
     wing_store_mass: float = 0.3
     tip_store_mass: float = 0.1
     wing_store_offset: float = -0.4
@@ -65,23 +72,31 @@ class PaperCase:
             require_positive(f"paper.{name}", getattr(self, name))
         require_positive("paper.store_radius_of_gyration", self.store_radius_of_gyration, allow_zero=True)
         require_choice("paper.ply_angle_sense", self.ply_angle_sense, ("clockwise", "counter-clockwise"))
+        require_choice("paper.store_offset_reading", self.store_offset_reading, ("aft", "ahead"))
+        require_choice("section.warping", self.warping, ("restrained", "free"))
 
     def fibre_angle(self, phi):
         """Our ply angle (counter-clockwise from x1) [deg] for the paper's angle ``phi`` [deg]."""
         return -phi if self.ply_angle_sense == "clockwise" else phi
 
-    def wing(self, phi, sweep=0.0, configuration="clean", shear=True, warping="restrained"):
-        """The paper's single-ply graphite-epoxy wing at ply angle ``phi`` [deg] and ``sweep`` [deg]."""
+    def store_offset(self, epsilon):
+        """Our store's cg_offset (aft of the elastic axis, in chords) for the paper's ``epsilon``."""
+        return epsilon if self.store_offset_reading == "aft" else -epsilon
+
+    def wing(self, phi, sweep=0.0, configuration="clean", shear=True, warping=None):
+        """The paper's single-ply graphite-epoxy wing at ply angle ``phi`` [deg] and ``sweep`` [deg]
+        (root warping: ``warping``, default the case's)."""
         require_choice("configuration", configuration, CONFIGURATIONS)
         section = LaminateSection((Ply(GRAPHITE_EPOXY, self.fibre_angle(phi), self.thickness),),
                                   transverse_shear=shear)
-        clean = Wing(self.semispan, self.chord, section, sweep=sweep, warping=warping)
+        clean = Wing(self.semispan, self.chord, section, sweep=sweep, warping=warping or self.warping)
         m, K = clean.mass, self.store_radius_of_gyration * self.chord
         stores = []
         if configuration in ("wing store", "wing and tip stores"):
-            stores.append(Store(self.wing_store_position, self.wing_store_mass * m, self.wing_store_offset, K))
+            stores.append(Store(self.wing_store_position, self.wing_store_mass * m,
+                                self.store_offset(self.wing_store_offset), K))
         if configuration in ("tip store", "wing and tip stores"):
-            stores.append(Store(1.0, self.tip_store_mass * m, self.tip_store_offset, K))
+            stores.append(Store(1.0, self.tip_store_mass * m, self.store_offset(self.tip_store_offset), K))
         return clean.with_(stores=tuple(stores))
 
     @property
@@ -137,11 +152,14 @@ def load_paper_case(path=CASE_FILE, **overrides):
                         "the tip, of the same radius of gyration")
     wing_store, tip_store = both
     mass = case.wing.mass
+    reading = data["paper"].get("store_offset_reading", "aft")
+    sign = 1.0 if reading == "aft" else -1.0  # the file holds our cg_offset; the paper's epsilon is sign * it
     fields = dict(semispan=case.wing.semispan, chord=case.wing.chord, thickness=section.plies[0].thickness,
                   air_density=case.flow.density, store_radius_of_gyration=round(tip_store.radius_of_gyration / case.wing.chord, 12),
-                  ply_angle_sense=data["paper"]["ply_angle_sense"], wing_store_mass=round(float(wing_store.mass / mass), 12),
-                  tip_store_mass=round(float(tip_store.mass / mass), 12), wing_store_offset=wing_store.cg_offset,
-                  tip_store_offset=tip_store.cg_offset, wing_store_position=wing_store.position,
+                  ply_angle_sense=data["paper"]["ply_angle_sense"], store_offset_reading=reading,
+                  warping=case.wing.warping, wing_store_mass=round(float(wing_store.mass / mass), 12),
+                  tip_store_mass=round(float(tip_store.mass / mass), 12), wing_store_offset=sign * wing_store.cg_offset,
+                  tip_store_offset=sign * tip_store.cg_offset, wing_store_position=wing_store.position,
                   tolerance=case.tolerance)
     paper = PaperCase(**fields)
     for name, wing in configurations.items():

@@ -8,12 +8,12 @@ process pool on every core), and returns a finalized :class:`xarray.Dataset`.
 ``figures`` holds the paper's Figs. 2-12 and the sensitivity study, ``validation`` Goland's
 wing, the tip weights and the interior stores against the exact solutions, ``numerical``
 the convergence and conditioning checks, ``tailoring``
-the robust laminates across store configurations (beyond the paper). :data:`STUDIES` is the one registry of them.
+the robust laminates across store configurations and ``calibration`` the search for the wing the paper computed (beyond the paper). :data:`STUDIES` is the one registry of them.
 """
-from . import figures, numerical, tailoring, validation
+from . import calibration, figures, numerical, tailoring, validation
 from .validation import TIP_GYRATION, goland_wing
 
-__all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "figures", "numerical", "tailoring", "validation"]
+__all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "calibration", "figures", "numerical", "tailoring", "validation"]
 
 #: dataset name (cited: stable) -> the function that computes it, in the order ``reproduce`` runs them
 STUDIES = {
@@ -31,4 +31,5 @@ STUDIES = {
     "numerical_checks": numerical.numerical_checks,
     "sensitivity": figures.sensitivity,
     "tailoring": tailoring.tailoring,
+    "calibration": calibration.calibration,
 }

@@ -7,6 +7,7 @@ import xarray as xr
 from ..convergence import certified_pk_sweep
 from ..datasets import finalize
 from ..paper import CONFIGURATIONS, load_paper_case
+from .calibration import FORMER, UNKNOWNS, paper_case
 from .common import (THEORIES, _certification, _collect, _coord, _divergence, _flutter, _flutter_variables,
                      _frequencies, _paper_parameters, _var, engine_map, ply_angles)
 
@@ -173,18 +174,37 @@ def fig10_hump(fast=False, engine=None, case=None):
 
 
 
-#: One-at-a-time changes to the assumed paper wing (data/cases/paper-wing.toml).
-SENSITIVITY = {
-    "baseline": {},
-    "thickness 0.02 m": {"thickness": 0.02},
-    "thickness 0.04 m": {"thickness": 0.04},
-    "semispan 2.5 m (AR 5)": {"semispan": 2.5},
-    "semispan 4 m (AR 8)": {"semispan": 4.0},
-    "air density 0.6 kg/m3": {"air_density": 0.6},
-    "K_p 0.1 c": {"store_radius_of_gyration": 0.1},
-    "K_p 0.4 c": {"store_radius_of_gyration": 0.4},
-    "ply angle counter-clockwise": {"ply_angle_sense": "counter-clockwise"},
-}
+def sensitivity_variants(base):
+    """One-at-a-time changes to the paper wing ``base`` (paper-wing.toml): label -> overrides of its fields.
+
+    Thickness and semispan move by a third either way, the air density halves, the stores'
+    radius of gyration takes the calibration grid's other values, each two-valued unknown
+    flips, and the wing assumed before the calibration is one more variant.
+    """
+    ar = lambda semispan: f"{2 * semispan / base.chord:.3g}"  # noqa: E731
+    t_lo, t_hi = round(base.thickness * 2 / 3, 4), round(base.thickness * 4 / 3, 4)
+    s_lo, s_hi = round(base.semispan * 5 / 6, 4), round(base.semispan * 4 / 3, 4)
+    sense = "counter-clockwise" if base.ply_angle_sense == "clockwise" else "clockwise"
+    reading = "ahead" if base.store_offset_reading == "aft" else "aft"
+    warping = "free" if base.warping == "restrained" else "restrained"
+    variants = {"baseline": {},
+                f"thickness {t_lo:g} m": {"thickness": t_lo}, f"thickness {t_hi:g} m": {"thickness": t_hi},
+                f"semispan {s_lo:g} m (AR {ar(s_lo)})": {"semispan": s_lo},
+                f"semispan {s_hi:g} m (AR {ar(s_hi)})": {"semispan": s_hi},
+                f"air density {base.air_density / 2:g} kg/m3": {"air_density": base.air_density / 2}}
+    for k in UNKNOWNS["store_radius_of_gyration"][0]:
+        if k != base.store_radius_of_gyration:
+            variants[f"K_p {k:g} c"] = {"store_radius_of_gyration": k}
+    variants.update({f"ply angle {sense}": {"ply_angle_sense": sense},
+                     f"store offset read {reading}": {"store_offset_reading": reading},
+                     f"root warping {warping}": {"warping": warping}})
+    former = asdict(paper_case(FORMER, base))
+    changed = {k: v for k, v in former.items() if v != getattr(base, k)}
+    if changed:
+        variants["former assumption (AR 6, t/c 3 %, K_p 0.25 c)"] = changed
+    return variants
+
+
 CONDITIONS = (("clean, R = 81", 0.0, "clean", True), ("clean, Kirchhoff", 0.0, "clean", False),
               ("tip store, straight", 0.0, "tip store", True), ("tip store, 45 deg", 45.0, "tip store", True))
 
@@ -198,8 +218,9 @@ def sensitivity(fast=False, engine=None):
     """The paper's landmarks under one-at-a-time changes of the assumed geometry and flow."""
     base = load_paper_case()
     phis = ply_angles(fast, 5.0, 15.0, 0.0, 90.0)
-    variants = list(SENSITIVITY)
-    cases = [replace(base, **SENSITIVITY[v]) for v in variants]
+    changes = sensitivity_variants(base)
+    variants = list(changes)
+    cases = [replace(base, **changes[v]) for v in variants]
     grid = [(c, p, s, conf, sh) for c in cases for p in phis for (_, s, conf, sh) in CONDITIONS]
     out = engine_map(engine, _sensitivity_point, grid, "sensitivity")
     shape = (len(variants), phis.size, len(CONDITIONS))
@@ -216,5 +237,5 @@ def sensitivity(fast=False, engine=None):
                 "condition": _coord("condition", [c[0] for c in CONDITIONS], "1", "stores, sweep and theory")})
     ds.attrs.update(_certification(out, base.tolerance))
     return finalize(ds, "Sensitivity of the paper's landmarks to the assumed wing",
-                    {"baseline": asdict(base), "variants": SENSITIVITY},
+                    {"baseline": asdict(base), "variants": changes},
                     "Flutter speed parameter and critical branch at four conditions against ply angle, under one-at-a-time changes of the assumed geometry, flow and ply-angle sense of the paper wing.")
