@@ -1,9 +1,10 @@
 """The numerical examples of Gern & Librescu (2000): the paper wing, its stores and normalisations.
 
 The paper gives the material and the store data (Table 1) but not the wing's
-geometry nor the air density. Those are assumptions of ours, held in one case
-file, ``wingaero/examples/paper-wing.toml`` (also ``data/cases/``), read by :func:`load_paper_case`; the book's
-chapter "Assumptions and sensitivity" justifies them and shows how the results move.
+geometry nor the air density. Those are inputs of ours, held in one case
+file, ``wingaero/examples/paper-wing.toml`` (also ``data/cases/``), read by :func:`load_paper_case`, and set to
+the wing whose results best match the paper's statements (book, "Which wing did the paper compute?");
+the chapter "Assumptions and sensitivity" shows how the results move when they change.
 """
 from dataclasses import astuple, dataclass, replace
 from functools import cached_property
@@ -29,7 +30,7 @@ LAMBDA_MAX = 150.0
 
 @dataclass(frozen=True)
 class PaperCase:
-    """Assumed geometry and flight condition of the paper's composite wing.
+    """Geometry and flight condition of the paper's composite wing (defaults: paper-wing.toml's).
 
     Parameters
     ----------
@@ -52,11 +53,11 @@ class PaperCase:
         every result (book, "Numerical checks")
     """
 
-    semispan: float = 3.0
+    semispan: float = 2.375
     chord: float = 1.0
     thickness: float = 0.03
     air_density: float = 1.225
-    store_radius_of_gyration: float = 0.25
+    store_radius_of_gyration: float = 0.4
     ply_angle_sense: str = "clockwise"
     store_offset_reading: str = "aft"
     warping: str = "restrained"
