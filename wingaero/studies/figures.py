@@ -177,13 +177,13 @@ def fig10_hump(fast=False, engine=None, case=None):
 def sensitivity_variants(base):
     """One-at-a-time changes to the paper wing ``base`` (paper-wing.toml): label -> overrides of its fields.
 
-    Thickness and semispan move by a third either way, the air density halves, the stores'
+    Thickness moves by a third either way, the aspect ratio by -1 and +1.5, the air density halves, the stores'
     radius of gyration takes the calibration grid's other values, each two-valued unknown
     flips, and the wing assumed before the calibration is one more variant.
     """
     ar = lambda semispan: f"{2 * semispan / base.chord:.3g}"  # noqa: E731
     t_lo, t_hi = round(base.thickness * 2 / 3, 4), round(base.thickness * 4 / 3, 4)
-    s_lo, s_hi = round(base.semispan * 5 / 6, 4), round(base.semispan * 4 / 3, 4)
+    s_lo, s_hi = base.semispan - 0.5 * base.chord, base.semispan + 0.75 * base.chord
     sense = "counter-clockwise" if base.ply_angle_sense == "clockwise" else "clockwise"
     reading = "ahead" if base.store_offset_reading == "aft" else "aft"
     warping = "free" if base.warping == "restrained" else "restrained"
