@@ -107,3 +107,12 @@ def test_paper_case_sets_each_unknown():
     assert case.semispan == pytest.approx(2.0 * case.chord) and case.thickness == pytest.approx(0.045 * case.chord)
     assert case.wing(0.0).warping == "free"
     assert cal.case_point(replace(case, warping="restrained"))["root_warping"] == "restrained"
+
+
+def test_the_book_reads_the_committed_search_rather_than_repeating_it(tmp_path, monkeypatch, committed):
+    """At full resolution a data directory without the file gets the checkout's committed one (not a 28-min run)."""
+    from wingaero.reproduce import load_committed
+    monkeypatch.setenv("WINGAERO_DATA", str(tmp_path))
+    monkeypatch.setenv("WINGAERO_FAST", "0")
+    ds = load_committed("calibration")
+    assert ds.attrs["history"] == committed.attrs["history"] and not (tmp_path / "calibration.nc").exists()

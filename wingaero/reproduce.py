@@ -36,6 +36,17 @@ def load(name, directory=None):
     return generate(name, directory=directory)
 
 
+def load_committed(name, directory=None):
+    """Dataset ``name`` as :func:`load`, except that at full resolution a file missing from the data
+    directory is read from the checkout's committed ``data/`` before it is computed: for a dataset
+    that takes long to compute (the calibration search), which the book reads rather than recomputes."""
+    directory = datasets.data_dir() if directory is None else directory
+    committed = datasets.ROOT / "data"
+    if not fast_mode() and not (directory / f"{name}.nc").exists() and (committed / f"{name}.nc").exists():
+        return datasets.read(name, committed)
+    return load(name, directory)
+
+
 def _regenerate(name, fast, engine, directory):
     """Compute one dataset and return (name, seconds, its largest relative change against the file it replaces)."""
     previous = datasets.read(name, directory) if (directory / f"{name}.nc").exists() else None
