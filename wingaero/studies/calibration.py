@@ -129,15 +129,14 @@ def calibration(fast=False, engine=None):
     refined_rows = _evaluate(refined, base, engine, "calibration, refined")
     refined_scores = _scores(refined_rows)
     i = int(np.argmin([s[0] for s in refined_scores]))
-    start = FORMER
-    baseline_rows = _evaluate([start], base, engine, "calibration, former assumption")
-    baseline_score = _scores(baseline_rows)[0]
+    former_rows = _evaluate([FORMER], base, engine, "calibration, former assumption")
+    former_score = _scores(former_rows)[0]
 
     shape = tuple(len(v) for v in grid.values())
     landmark_names = [x.name for x in lm.LANDMARKS]
     value = np.array([[ev[n][0] for n in landmark_names] for ev, _ in rows]).reshape(shape + (len(landmark_names),))
     mis = np.array([[ev[n][1] for n in landmark_names] for ev, _ in rows]).reshape(value.shape)
-    error = max(e for _, e in rows + refined_rows + baseline_rows)
+    error = max(e for _, e in rows + refined_rows + former_rows)
     dims = tuple(names)
     cert = {"discretization_error": error}
 
@@ -147,12 +146,12 @@ def calibration(fast=False, engine=None):
 
     # the best set is labelled by its grid, so that a fast run's is not compared with the full run's
     sets = [f"best, {'fast' if fast else 'full'} grid", "former"]
-    best_row, base_row = refined_rows[i], baseline_rows[0]
-    set_values = {name: [refined[i][name], start[name]] for name in names}
+    best_row, former_row = refined_rows[i], former_rows[0]
+    set_values = {name: [refined[i][name], FORMER[name]] for name in names}
     coords = {name: _coord(name, grid[name], UNKNOWNS[name][2], UNKNOWNS[name][3]) for name in names}
     coords["landmark"] = _coord("landmark", landmark_names, "1", "the paper's statement (wingaero.landmarks)")
-    coords["set"] = _coord("set", sets, "1", "best: the best after the local refinement of the grid's best; former: the wing assumed before "
-                           "the calibration (wingaero.studies.calibration.FORMER)")
+    coords["set"] = _coord("set", sets, "1", "best: the best after the local refinement of the grid's best; "
+                           "former: the wing assumed before the calibration (wingaero.studies.calibration.FORMER)")
     data = {
         "mismatch": _var(dims, np.array([s[0] for s in scores]).reshape(shape), "1",
                          "root mean square of the calibration landmarks' mismatches", **cert),
@@ -163,14 +162,14 @@ def calibration(fast=False, engine=None):
         "landmark_value": _var(dims + ("landmark",), value, "1", "value of each landmark (units in the landmark "
                                "table of wingaero.landmarks)", comment="NaN: the landmark's event does not occur "
                                "(e.g. mode 3 never critical)", **cert),
-        "set_landmark_value": _var(("set", "landmark"), [at(best_row)[0], at(base_row)[0]], "1",
+        "set_landmark_value": _var(("set", "landmark"), [at(best_row)[0], at(former_row)[0]], "1",
                                    "value of each landmark at the best and at the former assumption",
                                    comment="NaN: the landmark's event does not occur", **cert),
-        "set_landmark_mismatch": _var(("set", "landmark"), [at(best_row)[1], at(base_row)[1]], "1",
+        "set_landmark_mismatch": _var(("set", "landmark"), [at(best_row)[1], at(former_row)[1]], "1",
                                       "mismatch of each landmark at the best and at the former assumption", **cert),
-        "set_mismatch": _var(("set",), [refined_scores[i][0], baseline_score[0]], "1",
+        "set_mismatch": _var(("set",), [refined_scores[i][0], former_score[0]], "1",
                              "calibration mismatch of the best and of the former assumption", **cert),
-        "set_held_out_mismatch": _var(("set",), [refined_scores[i][1], baseline_score[1]], "1",
+        "set_held_out_mismatch": _var(("set",), [refined_scores[i][1], former_score[1]], "1",
                                       "held-out mismatch of the best and of the former assumption", **cert),
     }
     for name in names:
