@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from .landmarks import runs
+
 VERDICTS = ("reproduced", "partly", "not", "by construction")
 #: ply-angle range [deg] of each figure: Figs. 2-5 concern the symmetry in phi and the
 #: divergence-free range, so -90..90; Figs. 6-9 and 11-12 speak of "0 deg as well as
@@ -61,9 +63,7 @@ def _share_verdict(share, partly=0.5):
 
 def bands(mask):
     """Runs of consecutive ply angles (on the dataset's grid) where ``mask`` holds: [(first, last), ...]."""
-    angles, on = mask.ply_angle.values, np.asarray(mask, bool)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
-    return [(float(angles[a]), float(angles[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+    return runs(mask.ply_angle.values, mask.values)
 
 
 # --- the deciding computations, one per claim ------------------------------------------------------

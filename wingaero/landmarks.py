@@ -151,9 +151,10 @@ def _peak(phis, lam):
     return float(phis[i])
 
 
-def _runs(phis, on):
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
-    return [(float(phis[a]), float(phis[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+def runs(angles, on):
+    """Runs of consecutive entries of ``angles`` where the boolean array ``on`` holds: [(first, last), ...]."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], np.asarray(on, bool).astype(int), [0]])))
+    return [(float(angles[a]), float(angles[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
 
 
 def evaluate(clean, stores):
@@ -178,11 +179,11 @@ def evaluate(clean, stores):
         first = int(np.argmax(mode3))
         switch = float(tips[0]) if first == 0 else 0.5 * float(tips[first - 1] + tips[first])
         speed = float(stores["tip_speed"][first])
-        runs = _runs(tips, mode3)
-        band = max(abs(runs[0][0] - 6.0) / 3.0, abs(runs[-1][1] - 20.0) / 5.0) + (len(runs) - 1)
+        bands = runs(tips, mode3)
+        band = max(abs(bands[0][0] - 6.0) / 3.0, abs(bands[-1][1] - 20.0) / 5.0) + (len(bands) - 1)
         out["switch_angle"] = (switch, abs(switch - 5.5) / 2.0)
         out["switch_speed"] = (speed, abs(speed / 19.5 - 1) / 0.1)
-        out["tip_mode3_band"] = (runs[-1][1], band)
+        out["tip_mode3_band"] = (bands[-1][1], band)
     else:
         out["switch_angle"] = out["switch_speed"] = out["tip_mode3_band"] = (np.nan, CAP)
 

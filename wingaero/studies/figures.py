@@ -181,7 +181,6 @@ def sensitivity_variants(base):
     radius of gyration takes the calibration grid's other values, each two-valued unknown
     flips, and the wing assumed before the calibration is one more variant.
     """
-    ar = lambda semispan: f"{2 * semispan / base.chord:.3g}"  # noqa: E731
     t_lo, t_hi = round(base.thickness * 2 / 3, 4), round(base.thickness * 4 / 3, 4)
     s_lo, s_hi = base.semispan - 0.5 * base.chord, base.semispan + 0.75 * base.chord
     sense = "counter-clockwise" if base.ply_angle_sense == "clockwise" else "clockwise"
@@ -189,8 +188,8 @@ def sensitivity_variants(base):
     warping = "free" if base.warping == "restrained" else "restrained"
     variants = {"baseline": {},
                 f"thickness {t_lo:g} m": {"thickness": t_lo}, f"thickness {t_hi:g} m": {"thickness": t_hi},
-                f"semispan {s_lo:g} m (AR {ar(s_lo)})": {"semispan": s_lo},
-                f"semispan {s_hi:g} m (AR {ar(s_hi)})": {"semispan": s_hi},
+                f"semispan {s_lo:g} m (AR {2 * s_lo / base.chord:.3g})": {"semispan": s_lo},
+                f"semispan {s_hi:g} m (AR {2 * s_hi / base.chord:.3g})": {"semispan": s_hi},
                 f"air density {base.air_density / 2:g} kg/m3": {"air_density": base.air_density / 2}}
     for k in UNKNOWNS["store_radius_of_gyration"][0]:
         if k != base.store_radius_of_gyration:
