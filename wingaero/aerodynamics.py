@@ -157,6 +157,8 @@ class StripTheory:
                 scale = np.pi * flow.density * b ** powers[i, j]
                 self.G_nc[i, j] = scale * T.T @ model.pair(row, col) @ T
                 self.G_c[i, j] = scale * T.T @ model.pair(row, col, lambda eta: slope(eta) / (2 * np.pi)) @ T
+        # both parts' 16 shape matrices as one (16, n * n) array, so that A(k) is one matrix product
+        self._G = np.concatenate([self.G_nc, self.G_c]).reshape(16, -1).astype(complex)
 
     def coefficients(self, k):
         C = theodorsen(k, self.flow.theodorsen)
@@ -166,5 +168,6 @@ class StripTheory:
     def matrix(self, k):
         """A(k), stacked over the shape of ``k`` [kg]."""
         nc, circ = self.coefficients(k)
-        return (np.einsum("...ij,ijab->...ab", nc, self.G_nc)
-                + np.einsum("...ij,ijab->...ab", circ, self.G_c))
+        n = self.G_nc.shape[-1]
+        coefficients = np.concatenate([nc, circ], axis=-2).reshape(nc.shape[:-2] + (16,))
+        return (coefficients @ self._G).reshape(nc.shape[:-2] + (n, n))

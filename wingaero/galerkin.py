@@ -115,6 +115,7 @@ class FieldBasis:
     def __init__(self, breaks, degree, Z):
         self.breaks, self.degree, self.Z = np.asarray(breaks, float), degree, Z
         self.size = Z.shape[1]
+        self.breaks.flags.writeable = self.Z.flags.writeable = False  # shared by every model with these breaks
 
     @property
     def elements(self):
@@ -129,6 +130,7 @@ class FieldBasis:
         """d^order/d eta^order of every trial function at ``eta``: (len(eta), size)."""
         return self.local(eta, order) @ self.Z
 
+    @functools.cached_property
     def gram_condition(self):
         """Condition number of the Gram matrix int_0^1 phi_i phi_j d eta, diagonally scaled (exact).
 
@@ -141,6 +143,7 @@ class FieldBasis:
         return float(np.linalg.cond(G * d[:, None] * d[None, :]))
 
 
+@functools.lru_cache(maxsize=256)
 def _single_polynomial(root_order, terms, kind):
     """The paper's one polynomial per field on [0, 1]: eta^(r+j) or eta^r P_j(2 eta - 1), j < terms."""
     degree = root_order + terms - 1
@@ -154,6 +157,7 @@ def _single_polynomial(root_order, terms, kind):
     return FieldBasis([0.0, 1.0], degree, Z)
 
 
+@functools.lru_cache(maxsize=256)
 def _elementwise(breaks, root_order, continuity, terms):
     """Legendre series of one degree on each element, joined C^(continuity - 1) (a p-version element).
 
@@ -167,9 +171,10 @@ def _elementwise(breaks, root_order, continuity, terms):
     C^(continuity - 1) exactly; the basis stays local and scaled, so that a short
     element (a store near the root, the tip or another store) keeps the matrices well
     conditioned. The root's first ``root_order`` end values are zero and left out. With
-    one element this spans the space of the single Legendre polynomial.
+    one element this spans the space of the single Legendre polynomial. Cached (``breaks``
+    a tuple): a sweep that keeps the stations builds each basis once.
     """
-    c = continuity
+    breaks, c = np.array(breaks), continuity
     degree = max(root_order + terms - 1, 2 * c - 1)
     p1, n_el = degree + 1, breaks.size - 1
     h = np.diff(breaks)
@@ -213,7 +218,7 @@ def field_bases(wing, discretization):
         return {f: _single_polynomial(r, n, kind) for f, r in root_orders(wing).items()}
     breaks = element_breaks(wing)
     cont = continuity_orders(wing)
-    return {f: _elementwise(breaks, r, cont[f], n) for f, r in root_orders(wing).items()}
+    return {f: _elementwise(tuple(breaks), r, cont[f], n) for f, r in root_orders(wing).items()}
 
 
 #: above this Gram condition results lose digits (warning); above REFUSE, they are noise.
@@ -266,7 +271,7 @@ class GalerkinModel:
         self.bases = field_bases(wing, discretization)
         self.fields = tuple(self.bases)
         self.breaks = self.bases["h"].breaks
-        self.basis_condition = max(b.gram_condition() for b in self.bases.values())
+        self.basis_condition = max(b.gram_condition for b in self.bases.values())
         self._check_conditioning()
         sizes = [self.bases[f].size for f in self.fields]
         self._offsets = np.concatenate([[0], np.cumsum(sizes)])

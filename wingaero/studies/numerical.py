@@ -19,7 +19,7 @@ def _check_terms(args):
     case, n, basis, shear = args
     wing = case.wing(30.0, 0.0, "clean", shear=shear)
     disc = Discretization(int(n), basis, "single")
-    gram = max(b.gram_condition() for b in field_bases(wing, disc).values())
+    gram = max(b.gram_condition for b in field_bases(wing, disc).values())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
