@@ -46,10 +46,65 @@ def _assign(corr):
     maximum); otherwise the Hungarian method (linear_sum_assignment) decides.
     """
     best = np.argmax(corr, axis=1)
-    if np.unique(best).size == best.size:
+    if len(set(best.tolist())) == best.size:
         return best
     rows, cols = scipy.optimize.linear_sum_assignment(-corr)
     return cols[np.argsort(rows)]
+
+
+def crossings(g, V, max_speed, hump_floor=-0.05):
+    """(lowest grid speed, branch, j, kind) of what the flutter search refines on a tracked k-grid below ``max_speed``.
+
+    ``g``, ``V``: (grid point, branch). Every sign change of g between k[j] and k[j + 1]
+    ("root"), and every interior maximum of g at k[j] above ``hump_floor`` ("hump": g may
+    be positive somewhere between k[j + 1] and k[j - 1]); branch by branch, in grid order.
+    """
+    g0, g1, V0, V1 = g[:-1], g[1:], V[:-1], V[1:]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(g0) & np.isfinite(g1) & np.isfinite(V0) & np.isfinite(V1) & (np.minimum(V0, V1) <= max_speed)
+        root = ok & (g0 * g1 <= 0) & (g0 != g1)
+        before = np.vstack([np.full((1, g.shape[1]), np.nan), g[:-2]])  # g[j - 1]
+        hump = ok & ~root & np.isfinite(before) & (before < g0) & (g0 > g1) & (g0 > hump_floor)
+        v_before = np.vstack([np.full((1, g.shape[1]), np.nan), V[:-2]])
+        speed = np.where(root, np.minimum(V0, V1), np.where(V1 < v_before, V1, v_before))
+    return [(speed[j, m], m, j, "root" if root[j, m] else "hump") for m, j in zip(*np.nonzero((root | hump).T))]
+
+
+#: a followed eigenpair (:func:`follow`) stands for a branch only while its shape matches the branch's
+#: reference shape by at least this MAC; otherwise every eigenpair is solved and the best match taken
+FOLLOW_MAC = 0.8
+
+
+def follow(C, mu, x, iterations=10):
+    """The eigenpair of ``C`` nearest ``mu`` by Rayleigh-quotient iteration from ``x``, or None if it does not settle.
+
+    Each step solves one linear system (C - mu I) y = x instead of the whole
+    eigenproblem; from the eigenpair of a nearby k (or speed) it settles to round-off
+    in two to four steps, quadratically.
+    """
+    eye = np.eye(C.shape[0])
+    for _ in range(iterations):
+        try:
+            y = np.linalg.solve(C - mu * eye, x)
+        except np.linalg.LinAlgError:  # mu is an eigenvalue to working precision
+            return mu, x
+        x = y / np.linalg.norm(y)
+        new = np.vdot(x, C @ x)
+        if abs(new - mu) <= 1e-13 * abs(new):
+            return new, x
+        mu = new
+    return None
+
+
+def _best_match(C, ref, last=None):
+    """The eigenpair (mu, unit shape) of ``C`` whose shape best matches ``ref``: followed from ``last`` (mu, shape)
+    when given and still matching by :data:`FOLLOW_MAC`, else the best of all eigenpairs."""
+    pair = None if last is None else follow(C, *last)
+    if pair is None or mac(ref[:, None], pair[1][:, None])[0, 0] < FOLLOW_MAC:
+        mu, vec = np.linalg.eig(C)
+        i = np.argmax(mac(ref[:, None], vec)[0])
+        pair = mu[i], vec[:, i]
+    return pair
 
 
 @dataclass(frozen=True)
@@ -109,16 +164,18 @@ class FlutterSystem:
         k = np.asarray(k, float)
         mu, vec = self.k_eigen(k)
         start = self.vacuum_shapes[:, : self.n_modes] / np.linalg.norm(self.vacuum_shapes[:, : self.n_modes], axis=0)
+        rows = np.arange(self.n_modes)
         while True:
-            ref = start
+            # MAC of unit vectors: the in-vacuo shapes against the first point's, and every point's against the next's
+            step = np.abs(np.swapaxes(vec[:-1], 1, 2).conj() @ vec[1:]) ** 2
+            corr = np.abs(start.conj().T @ vec[0]) ** 2
             sel = np.empty((k.size, self.n_modes), dtype=int)
-            shapes = np.empty((k.size, self.K.shape[0], self.n_modes), dtype=complex)
             worst = np.empty(k.size)
             for j in range(k.size):
-                corr = np.abs(ref.conj().T @ vec[j]) ** 2  # MAC of unit vectors
+                if j:
+                    corr = step[j - 1][sel[j - 1]]  # rows: the shapes the branches had at the previous point
                 sel[j] = _assign(corr)
-                worst[j] = corr[np.arange(self.n_modes), sel[j]].min()
-                ref = shapes[j] = vec[j][:, sel[j]]
+                worst[j] = corr[rows, sel[j]].min()
             bad = np.flatnonzero(worst[1:] < min_mac)
             if bad.size == 0 or k.size + bad.size > max_points:
                 break
@@ -128,31 +185,38 @@ class FlutterSystem:
             k = np.concatenate([k, k_new])[order]
             mu = np.concatenate([mu, mu_new])[order]
             vec = np.concatenate([vec, vec_new])[order]
+        shapes = np.take_along_axis(vec, sel[:, None, :], axis=2)
         mu_b = np.take_along_axis(mu, sel, axis=1)
         omega, g = self._k_branch(mu_b)
         V = omega * self.b / (k[:, None] * self.cos)
         return k, omega, g, V, shapes
 
-    def _on_branch(self, k, ref):
-        """omega, g and shape at ``k`` of the eigenvalue whose shape best matches ``ref``."""
-        mu, vec = self.k_eigen(np.array(k))
-        i = np.argmax(mac(ref[:, None], vec)[0])
-        omega, g = self._k_branch(mu[i])
-        return float(omega), float(g), vec[:, i]
+    def _branch(self, ref, last=None):
+        """g(k) on the branch resembling ``ref``: a function returning omega, g and shape at k. Each call follows
+        the eigenpair of the call before (:func:`_best_match`), starting from ``last`` (mu, shape) if given."""
+        state = [last]
 
-    def _k_root(self, k_lo, k_hi, ref):
+        def at(k):
+            C = self._Kinv @ (self.M + self.aero.matrix(np.array(k)))
+            state[0] = _best_match(C, ref, state[0])
+            omega, g = self._k_branch(state[0][0])
+            return float(omega), float(g), state[0][1]
+        return at
+
+    def _k_root(self, k_lo, k_hi, ref, last=None):
         """Refine g(k) = 0 on the branch resembling ``ref`` inside [k_lo, k_hi]."""
         seen = {}
+        on_branch = self._branch(ref, last)
 
         def g_of(k):  # memoised: Brent asks again for the two end points checked here
             if k not in seen:
-                seen[k] = self._on_branch(k, ref)[1]
+                seen[k] = on_branch(k)[1]
             return seen[k]
 
         if g_of(k_lo) * g_of(k_hi) > 0:  # the branch was lost between the grid points
             return None, None, None, len(seen)
         k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
-        omega, _, vec = self._on_branch(k, ref)
+        omega, _, vec = on_branch(k)
         return k, omega, vec, len(seen) + 1
 
     def k_grid(self, max_speed, points=24):
@@ -162,22 +226,11 @@ class FlutterSystem:
         k_max = 60 * w[-1] * self.b / (max_speed * self.cos)
         return np.geomspace(k_max, k_min, points)
 
-    def _candidates(self, max_speed, points=24):
-        """Where the global search looks: (lowest grid speed, branch, k bracket, shape) of every sign change
-        of g on the tracked k-grid below ``max_speed``, and of every interior maximum of g just below zero
-        (a possible hump; its bracket is a pair of k to maximise over). Also the eigen-solves spent."""
-        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
-        candidates = []
-        for m in range(self.n_modes):
-            for j in range(k.size - 1):
-                gj, gn, Vj, Vn = g[j, m], g[j + 1, m], V[j, m], V[j + 1, m]
-                if not np.all(np.isfinite([gj, gn, Vj, Vn])) or min(Vj, Vn) > max_speed:
-                    continue
-                if gj * gn <= 0 and gj != gn:
-                    candidates.append((min(Vj, Vn), m, k[j + 1], k[j], shapes[j][:, m]))
-                elif 0 < j and np.isfinite(g[j - 1, m]) and g[j - 1, m] < gj > gn and gj > -0.05:
-                    candidates.append((min(V[j - 1, m], Vn), m, None, (k[j + 1], k[j - 1]), shapes[j][:, m]))
-        return candidates, k.size
+    def _candidates(self, k, g, V, shapes, max_speed):
+        """Where the global search looks on a tracked k-grid (:func:`crossings`), with each bracket's shape."""
+        return [(v, m, k[j + 1], k[j], shapes[j][:, m]) if kind == "root"
+                else (v, m, None, (k[j + 1], k[j - 1]), shapes[j][:, m])
+                for v, m, j, kind in crossings(g, V, max_speed)]
 
     def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
@@ -191,8 +244,9 @@ class FlutterSystem:
         """
         if self.flow.density == 0:
             return FlutterPoint(None, None, None, None, max_speed)
-        candidates, evaluations = self._candidates(max_speed, points)
-        candidates = [c for c in candidates if branch is None or c[1] == branch - 1]
+        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
+        candidates = [c for c in self._candidates(k, g, V, shapes, max_speed) if branch is None or c[1] == branch - 1]
+        evaluations = k.size
         best = None
         for v_low, m, k_lo, k_hi, ref in sorted(candidates, key=lambda c: c[0]):
             if best is not None and v_low > best[0]:
@@ -214,13 +268,16 @@ class FlutterSystem:
             return FlutterPoint(None, None, None, None, max_speed, evaluations=evaluations)
         vf, wf, kf, m, vec = best
         pk = self.pk_flutter(vf, wf, vec) if pk_check else (None, None)
-        return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed,
-                            pk[0], pk[1], evaluations)
+        return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed, pk[0], pk[1], evaluations)
 
     def neutral_shape(self, point):
         """Shape of the k-method eigenvalue closest to the neutral one, 1 / omega^2, at ``point``'s k."""
+        return self._neutral(point)[1]
+
+    def _neutral(self, point):
         mu, vec = self.k_eigen(np.array(point.reduced_frequency))
-        return vec[:, np.argmin(np.abs(mu - 1 / point.angular_frequency**2))]
+        i = np.argmin(np.abs(mu - 1 / point.angular_frequency**2))
+        return mu[i], vec[:, i]
 
     def flutter_near(self, guess, max_speed=1000.0):
         """The flutter point of ``guess`` (a nearby discretization's or wing's :class:`FlutterPoint`), found locally.
@@ -234,14 +291,16 @@ class FlutterSystem:
         Returns None when no root is found (the caller then searches).
         """
         k0 = guess.reduced_frequency
-        ref = self.neutral_shape(guess)
+        start = self._neutral(guess)
+        ref = start[1]
+        on_branch = self._branch(ref, start)
         evaluations = [1]
 
         def g_of(k):
             if not (np.isfinite(k) and abs(k / k0 - 1) < 0.05):  # a secant step far off: Brent instead
                 raise RuntimeError("the secant left the neighbourhood of the guess")
             evaluations[0] += 1
-            return self._on_branch(k, ref)[1]
+            return on_branch(k)[1]
 
         try:
             kf = scipy.optimize.newton(g_of, k0, x1=k0 * (1 + 1e-4), tol=1e-12 * k0, maxiter=20)
@@ -249,10 +308,10 @@ class FlutterSystem:
         except (RuntimeError, OverflowError, ZeroDivisionError):
             ok = False
         if ok:
-            wf = self._on_branch(kf, ref)[0]
+            wf = on_branch(kf)[0]
         else:
             for width in (1e-3, 1e-2, 5e-2):
-                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref)
+                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start)
                 evaluations[0] += n
                 if kf is not None:
                     break
@@ -266,36 +325,39 @@ class FlutterSystem:
     def _hump(self, k_lo, k_hi, ref):
         """Maximise g between two grid points; return the k where it is positive, if any."""
         count = [0]
+        on_branch = self._branch(ref)
 
         def minus_g(k):
             count[0] += 1
-            return -self._on_branch(k, ref)[1]
+            return -on_branch(k)[1]
 
         res = scipy.optimize.minimize_scalar(minus_g, bounds=(k_lo, k_hi), method="bounded",
                                              options={"xatol": 1e-6 * k_hi})
         return (res.x if -res.fun > 0 else None), count[0]
 
     # --- p-k ------------------------------------------------------------------
-    def pk_eigen(self, speed, k):
-        """Roots p of p^2 M + K - (V cos L / b)^2 k^2 A(k), stacked over k; Im(p) >= 0.
-
-        Solved as S^-1 M a = -(1/p^2) a with S = K - (V cos L / b)^2 k^2 A(k), which is
-        as well conditioned as K whatever the conditioning of M (short elements, heavy stores).
-        """
+    def pk_matrix(self, speed, k):
+        """S^-1 M, stacked over k, whose eigenvalues lambda = -1/p^2 give the roots p of
+        p^2 M + K - (V cos L / b)^2 k^2 A(k) = 0 with S = K - (V cos L / b)^2 k^2 A(k): as well
+        conditioned as K whatever the conditioning of M (short elements, heavy stores)."""
         U = speed * self.cos
         k = np.asarray(k, float)
         S = self.K - (U / self.b) ** 2 * k[..., None, None] ** 2 * self.aero.matrix(k)
-        lam, vec = np.linalg.eig(np.linalg.solve(S, np.broadcast_to(self.M, S.shape)))
+        return np.linalg.solve(S, np.broadcast_to(self.M, S.shape))
+
+    @staticmethod
+    def _p(lam):
+        """The root p (Im p >= 0) of an eigenvalue lambda = -1/p^2 of :meth:`pk_matrix`."""
         p = np.sqrt(-1 / np.where(lam == 0, 1e-300, lam) + 0j)
-        p = np.where(p.imag < 0, -p, p)
-        return p, vec
+        return np.where(p.imag < 0, -p, p)
 
     def pk_track(self, speed, omega, ref, tol=1e-10, iterations=40):
         """Converge the p-k iteration at ``speed`` for branches starting at ``omega`` with shapes ``ref``.
 
         For each branch, omega is the root of f(omega) = Im p(k(omega)) - omega with
         k = omega b / (V cos Lambda); the plain fixed-point step is accelerated by the
-        secant method and a branch drops out of the batch once |f| <= tol omega.
+        secant method and a branch drops out of the batch once |f| <= tol omega. Each
+        step follows the branch's eigenpair from the step before (:func:`follow`).
         """
         omega = np.array(omega, float)
         ref = np.array(ref, dtype=complex)
@@ -304,10 +366,10 @@ class FlutterSystem:
         todo = np.arange(omega.size)
         for _ in range(iterations):
             k = np.maximum(omega[todo], 1e-9) * self.b / (speed * self.cos)
-            p, vec = self.pk_eigen(speed, k)
-            for n, i in enumerate(todo):
-                j = np.argmax(mac(ref[:, [i]], vec[n])[0])
-                p_sel[i], ref[:, i] = p[n, j], vec[n][:, j]
+            C = self.pk_matrix(speed, k)
+            for n, i in enumerate(todo):  # each branch's root followed from its last (lambda = -1/p^2, shape)
+                lam, ref[:, i] = _best_match(C[n], ref[:, i], (-1 / p_sel[i] ** 2, ref[:, i]))
+                p_sel[i] = self._p(lam)
             w, f = omega[todo], p_sel[todo].imag - omega[todo]
             done = np.abs(f) <= tol * np.maximum(np.abs(p_sel[todo].imag), 1.0)
             w0, f0 = prev[0, todo], prev[1, todo]
