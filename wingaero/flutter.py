@@ -72,7 +72,7 @@ def crossings(g, V, max_speed, hump_floor=-0.05):
 
 #: a followed eigenpair (:func:`follow`) stands for a branch only while its shape matches the branch's
 #: reference shape by at least this MAC; otherwise every eigenpair is solved and the best match taken
-FOLLOW_MAC = 0.8
+FOLLOW_MAC = 0.95
 
 
 def follow(C, mu, x, iterations=10):
@@ -165,13 +165,14 @@ class FlutterSystem:
         mu, vec = self.k_eigen(k)
         start = self.vacuum_shapes[:, : self.n_modes] / np.linalg.norm(self.vacuum_shapes[:, : self.n_modes], axis=0)
         rows = np.arange(self.n_modes)
+        sel, worst, kept = np.empty((0, self.n_modes), dtype=int), np.empty(0), 0
         while True:
             # MAC of unit vectors: the in-vacuo shapes against the first point's, and every point's against the next's
             step = np.abs(np.swapaxes(vec[:-1], 1, 2).conj() @ vec[1:]) ** 2
             corr = np.abs(start.conj().T @ vec[0]) ** 2
-            sel = np.empty((k.size, self.n_modes), dtype=int)
-            worst = np.empty(k.size)
-            for j in range(k.size):
+            sel = np.concatenate([sel[:kept], np.empty((k.size - kept, self.n_modes), dtype=int)])
+            worst = np.concatenate([worst[:kept], np.empty(k.size - kept)])
+            for j in range(kept, k.size):  # the points before the first bisection keep their branches
                 if j:
                     corr = step[j - 1][sel[j - 1]]  # rows: the shapes the branches had at the previous point
                 sel[j] = _assign(corr)
@@ -179,6 +180,7 @@ class FlutterSystem:
             bad = np.flatnonzero(worst[1:] < min_mac)
             if bad.size == 0 or k.size + bad.size > max_points:
                 break
+            kept = bad[0] + 1
             k_new = np.sqrt(k[bad] * k[bad + 1])
             mu_new, vec_new = self.k_eigen(k_new)
             order = np.argsort(-np.concatenate([k, k_new]), kind="stable")
