@@ -24,7 +24,7 @@ import scipy.optimize
 import xarray as xr
 
 from .cases import CaseError, analyze, assign, parse_case, read_case_data
-from .convergence import certified_analysis
+from .convergence import DEFAULT_TOLERANCE, certified_analysis
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
@@ -195,12 +195,22 @@ def design_map(data, varies, engine=None):
 #: grid points the local refinement starts from (in parallel): the best, and the best ones that are not
 #: its neighbours on the grid (another basin: the margin has several where branches trade places)
 STARTS = 2
+#: relative margin difference below which two designs count as the same optimum: the certification's
+#: default tolerance, below which certified margins cannot tell designs apart
+TIE = DEFAULT_TOLERANCE
+
+
+def _ranked(margin):
+    """Flat indices of the grid designs, best margin first; margins equal to :data:`TIE` (a laminate and its
+    mirror image) in grid order, so that the ranking does not hang on the last digits."""
+    quantized = np.round(margin.ravel() / (TIE * (np.nanmax(np.abs(margin)) or 1.0)))
+    return np.lexsort((np.arange(margin.size), -quantized))
 
 
 def _starts(margin, varies, count):
     """The ``count`` best grid designs, no two of them neighbours on the grid."""
     chosen = []
-    for flat in np.argsort(-margin, axis=None):
+    for flat in _ranked(margin):
         index = np.array(np.unravel_index(flat, margin.shape))
         if all(np.max(np.abs(index - c)) > 1 for c in chosen):
             chosen.append(index)
@@ -226,14 +236,17 @@ def tailor(data, designs, engine=None, points=None):
     varies = [(k, np.round(np.linspace(lo, hi, n), 12)) for k, lo, hi in designs]
     ds = design_map(data, varies, engine)
     robust = ds.margin.values
-    best = np.unravel_index(int(np.argmax(robust)), robust.shape)
+    best = np.unravel_index(int(_ranked(robust)[0]), robust.shape)
     x_grid = np.array([varies[i][1][j] for i, j in enumerate(best)])
     bounds = [(lo, hi) for _, lo, hi in designs]
     spacing = np.array([(hi - lo) / (n - 1) for _, lo, hi in designs])
     starts = _starts(robust, varies, STARTS)
     refined = (engine or Engine()).map(_refine, [(data, keys, bounds, x0, spacing) for x0 in starts], "refine")
     scored = [(evaluate(data, keys, x), x) for x in [x_grid, *refined]]
-    (margin, critical, per), x = max(scored, key=lambda s: s[0][0])
+    top = max(s[0][0] for s in scored)
+    # designs whose margins agree to TIE (a laminate and its mirror image) are one optimum: the smallest
+    # design vector is reported
+    (margin, critical, per), x = min((s for s in scored if s[0][0] >= top - TIE * abs(top)), key=lambda s: tuple(s[1]))
     result = {"design": {k: float(v) for k, v in zip(keys, x)}, "margin_m_s": float(margin),
               "critical_configuration": critical,
               "configurations": {name: {"flutter_speed_m_s": r["flutter_speed_m_s"],
