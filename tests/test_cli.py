@@ -239,3 +239,14 @@ def test_figure_datasets_mark_the_certified_flutter_point():
     v = res["flutter_speed_m_s"]
     assert float(g.sel(speed=slice(None, 0.99 * v)).max()) < 0 < float(g.sel(speed=slice(1.01 * v, None)).min())
     np.testing.assert_allclose(shapes.frequency.values, res["natural_frequencies_hz"][:3], rtol=1e-12)
+
+
+@pytest.mark.parametrize("given, expected", [(None, "1"), ("2", "2")])
+def test_command_runs_one_blas_thread_unless_told(given, expected):
+    import os
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if given:
+        env["OPENBLAS_NUM_THREADS"] = given
+    out = subprocess.run([sys.executable, "-c", "import os, wingaero.cli; print(os.environ['OPENBLAS_NUM_THREADS'])"],
+                         capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == expected

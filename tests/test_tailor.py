@@ -82,3 +82,12 @@ def test_command_prints_the_documented_keys(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "wingaero", "tailor", str(case), "--design",
                           "section.plies.0.angle=30:0"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "LO < HI" in bad.stderr
+
+
+def test_designs_tied_to_the_tolerance_rank_in_grid_order():
+    """A laminate and its mirror image have the same margin to round-off: the ranking must not hang on it."""
+    from wingaero.tailor import TIE, _ranked
+    margin = np.array([[100.0, 250.0], [250.0 * (1 + 1e-3 * TIE), 90.0]])
+    assert list(_ranked(margin)[:2]) == [1, 2]
+    margin[1, 0] = 250.0 * (1 + 10 * TIE)  # a real difference decides
+    assert list(_ranked(margin)[:2]) == [2, 1]

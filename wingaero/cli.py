@@ -4,10 +4,17 @@ Exit status 0 on success, 2 on a bad case file or bad arguments (one line on std
 """
 import argparse
 import json
+import os
 import sys
 import warnings
 
-import numpy as np
+# The model's matrices are small (16-60 unknowns), where BLAS threads cost more than they give: the command
+# runs one BLAS thread per process, in the process itself (--jobs 1, analyze) as in its workers, unless the
+# environment says otherwise. Set before numpy is first imported, which reads it once.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+import numpy as np  # noqa: E402 (after the thread setting)
 
 from .cases import EXAMPLES, analyze, load_case
 

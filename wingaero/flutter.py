@@ -52,19 +52,19 @@ def _assign(corr):
     return cols[np.argsort(rows)]
 
 
-def crossings(g, V, max_speed, hump_floor=-0.05):
+def _crossings(g, V, max_speed):
     """(lowest grid speed, branch, j, kind) of what the flutter search refines on a tracked k-grid below ``max_speed``.
 
     ``g``, ``V``: (grid point, branch). Every sign change of g between k[j] and k[j + 1]
-    ("root"), and every interior maximum of g at k[j] above ``hump_floor`` ("hump": g may
-    be positive somewhere between k[j + 1] and k[j - 1]); branch by branch, in grid order.
+    ("root"), and every interior maximum of g at k[j] just below zero, above -0.05 ("hump": g
+    may be positive somewhere between k[j + 1] and k[j - 1]); branch by branch, in grid order.
     """
     g0, g1, V0, V1 = g[:-1], g[1:], V[:-1], V[1:]
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(g0) & np.isfinite(g1) & np.isfinite(V0) & np.isfinite(V1) & (np.minimum(V0, V1) <= max_speed)
         root = ok & (g0 * g1 <= 0) & (g0 != g1)
         before = np.vstack([np.full((1, g.shape[1]), np.nan), g[:-2]])  # g[j - 1]
-        hump = ok & ~root & np.isfinite(before) & (before < g0) & (g0 > g1) & (g0 > hump_floor)
+        hump = ok & ~root & np.isfinite(before) & (before < g0) & (g0 > g1) & (g0 > -0.05)
         v_before = np.vstack([np.full((1, g.shape[1]), np.nan), V[:-2]])
         speed = np.where(root, np.minimum(V0, V1), np.where(V1 < v_before, V1, v_before))
     return [(speed[j, m], m, j, "root" if root[j, m] else "hump") for m, j in zip(*np.nonzero((root | hump).T))]
@@ -229,10 +229,10 @@ class FlutterSystem:
         return np.geomspace(k_max, k_min, points)
 
     def _candidates(self, k, g, V, shapes, max_speed):
-        """Where the global search looks on a tracked k-grid (:func:`crossings`), with each bracket's shape."""
+        """Where the global search looks on a tracked k-grid (:func:`_crossings`), with each bracket's shape."""
         return [(v, m, k[j + 1], k[j], shapes[j][:, m]) if kind == "root"
                 else (v, m, None, (k[j + 1], k[j - 1]), shapes[j][:, m])
-                for v, m, j, kind in crossings(g, V, max_speed)]
+                for v, m, j, kind in _crossings(g, V, max_speed)]
 
     def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
