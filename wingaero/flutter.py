@@ -71,7 +71,9 @@ def _crossings(g, V, max_speed):
 
 
 #: a followed eigenpair (:func:`follow`) stands for a branch only while its shape matches the branch's
-#: reference shape by at least this MAC; otherwise every eigenpair is solved and the best match taken
+#: reference shape by at least this MAC; otherwise every eigenpair is solved and the best match taken.
+#: Two eigenvectors can both match a reference that well (near a coalescence), so every result found on
+#: followed pairs is confirmed on the whole eigenproblem at its end (:func:`_confirms`)
 FOLLOW_MAC = 0.95
 
 
@@ -94,6 +96,13 @@ def follow(C, mu, x, iterations=10):
             return new, x
         mu = new
     return None
+
+
+def _confirms(C, ref, mu):
+    """Whether ``mu`` is the eigenvalue of ``C`` whose shape best matches ``ref``: what solving the whole
+    eigenproblem picks."""
+    best = _best_match(C, ref)[0]
+    return abs(mu - best) <= 1e-8 * abs(best)
 
 
 def _best_match(C, ref, last=None):
@@ -193,33 +202,45 @@ class FlutterSystem:
         V = omega * self.b / (k[:, None] * self.cos)
         return k, omega, g, V, shapes
 
-    def _branch(self, ref, last=None):
-        """g(k) on the branch resembling ``ref``: a function returning omega, g and shape at k. Each call follows
-        the eigenpair of the call before (:func:`_best_match`), starting from ``last`` (mu, shape) if given."""
+    def _k_matrix(self, k):
+        return self._Kinv @ (self.M + self.aero.matrix(np.array(k)))
+
+    def _branch(self, ref, last=None, follow=True):
+        """g(k) on the branch resembling ``ref``: a function returning omega, g, shape and mu at k. With
+        ``follow``, each call follows the eigenpair of the call before (:func:`_best_match`), starting from
+        ``last`` (mu, shape) if given; without, every call solves the whole eigenproblem."""
         state = [last]
 
         def at(k):
-            C = self._Kinv @ (self.M + self.aero.matrix(np.array(k)))
-            state[0] = _best_match(C, ref, state[0])
+            state[0] = _best_match(self._k_matrix(k), ref, state[0] if follow else None)
             omega, g = self._k_branch(state[0][0])
-            return float(omega), float(g), state[0][1]
+            return float(omega), float(g), state[0][1], state[0][0]
         return at
 
-    def _k_root(self, k_lo, k_hi, ref, last=None):
-        """Refine g(k) = 0 on the branch resembling ``ref`` inside [k_lo, k_hi]."""
+    def _neutral_here(self, k, ref, mu):
+        """Whether the followed ``mu`` at ``k`` is the whole eigenproblem's branch and neutral there."""
+        return _confirms(self._k_matrix(k), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
+
+    def _k_root(self, k_lo, k_hi, ref, last=None, follow=True):
+        """Refine g(k) = 0 on the branch resembling ``ref`` inside [k_lo, k_hi]. A root found on followed
+        eigenpairs, or their verdict that there is none, is confirmed on whole eigenproblems, or redone on them."""
         seen = {}
-        on_branch = self._branch(ref, last)
+        on_branch = self._branch(ref, last, follow)
 
         def g_of(k):  # memoised: Brent asks again for the two end points checked here
             if k not in seen:
                 seen[k] = on_branch(k)[1]
             return seen[k]
 
-        if g_of(k_lo) * g_of(k_hi) > 0:  # the branch was lost between the grid points
+        if g_of(k_lo) * g_of(k_hi) <= 0:
+            k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
+            omega, _, vec, mu = on_branch(k)
+            if not follow or self._neutral_here(k, ref, mu):
+                return k, omega, vec, len(seen) + 1 + follow
+        elif not follow:  # the branch was lost between the grid points
             return None, None, None, len(seen)
-        k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
-        omega, _, vec = on_branch(k)
-        return k, omega, vec, len(seen) + 1
+        k, omega, vec, n = self._k_root(k_lo, k_hi, ref, follow=False)
+        return k, omega, vec, n + len(seen) + 1
 
     def k_grid(self, max_speed, points=24):
         """Reduced frequencies covering speeds from ~max_speed/60 to max_speed for every tracked branch."""
@@ -281,7 +302,7 @@ class FlutterSystem:
         i = np.argmin(np.abs(mu - 1 / point.angular_frequency**2))
         return mu[i], vec[:, i]
 
-    def flutter_near(self, guess, max_speed=1000.0):
+    def flutter_near(self, guess, max_speed=1000.0, follow=True):
         """The flutter point of ``guess`` (a nearby discretization's or wing's :class:`FlutterPoint`), found locally.
 
         The branch whose eigenvalue at the guessed reduced frequency is closest to the
@@ -290,12 +311,13 @@ class FlutterSystem:
         takes over in a bracket widening from 0.1 % to 5 %. The global search decided which
         branch and which crossing are critical; a discretization that changes the result by
         less than the tolerance cannot reorder them except at a tie within that tolerance.
-        Returns None when no root is found (the caller then searches).
+        Returns None when no root is found (the caller then searches). The root is found on
+        followed eigenpairs and confirmed on the whole eigenproblem, or found again on whole ones.
         """
         k0 = guess.reduced_frequency
         start = self._neutral(guess)
         ref = start[1]
-        on_branch = self._branch(ref, start)
+        on_branch = self._branch(ref, start, follow)
         evaluations = [1]
 
         def g_of(k):
@@ -310,24 +332,25 @@ class FlutterSystem:
         except (RuntimeError, OverflowError, ZeroDivisionError):
             ok = False
         if ok:
-            wf = on_branch(kf)[0]
-        else:
+            wf, _, _, mu = on_branch(kf)
+            ok = not follow or self._neutral_here(kf, ref, mu)
+        if not ok:
             for width in (1e-3, 1e-2, 5e-2):
-                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start)
+                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start, follow)
                 evaluations[0] += n
                 if kf is not None:
                     break
             else:
-                return None
+                return self.flutter_near(guess, max_speed, follow=False) if follow else None
         vf = wf * self.b / (kf * self.cos)
         if not np.isfinite(vf) or vf > max_speed:
-            return None
+            return self.flutter_near(guess, max_speed, follow=False) if follow else None
         return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations[0])
 
     def _hump(self, k_lo, k_hi, ref):
         """Maximise g between two grid points; return the k where it is positive, if any."""
         count = [0]
-        on_branch = self._branch(ref)
+        on_branch = self._branch(ref, follow=False)  # a maximiser's steps are too far apart to follow
 
         def minus_g(k):
             count[0] += 1
@@ -353,16 +376,20 @@ class FlutterSystem:
         p = np.sqrt(-1 / np.where(lam == 0, 1e-300, lam) + 0j)
         return np.where(p.imag < 0, -p, p)
 
-    def pk_track(self, speed, omega, ref, tol=1e-10, iterations=40):
+    def pk_track(self, speed, omega, ref, tol=1e-10, iterations=40, follow=True):
         """Converge the p-k iteration at ``speed`` for branches starting at ``omega`` with shapes ``ref``.
 
         For each branch, omega is the root of f(omega) = Im p(k(omega)) - omega with
         k = omega b / (V cos Lambda); the plain fixed-point step is accelerated by the
-        secant method and a branch drops out of the batch once |f| <= tol omega. Each
-        step follows the branch's eigenpair from the step before (:func:`follow`).
+        secant method and a branch drops out of the batch once |f| <= tol omega. With
+        ``follow`` each step follows the branch's eigenpair from the step before
+        (:func:`follow`), and the last step's choice is confirmed on the whole eigenproblem
+        (else the whole iteration is redone on whole eigenproblems).
         """
         omega = np.array(omega, float)
-        ref = np.array(ref, dtype=complex)
+        start = omega.copy(), np.array(ref, dtype=complex)
+        ref = start[1].copy()
+        last = [None] * omega.size  # each branch's last step: (k, shape it was chosen against, lambda)
         p_sel = omega * 1j
         prev = np.full((2, omega.size), np.nan)  # previous omega and f
         todo = np.arange(omega.size)
@@ -370,8 +397,9 @@ class FlutterSystem:
             k = np.maximum(omega[todo], 1e-9) * self.b / (speed * self.cos)
             C = self.pk_matrix(speed, k)
             for n, i in enumerate(todo):  # each branch's root followed from its last (lambda = -1/p^2, shape)
-                lam, ref[:, i] = _best_match(C[n], ref[:, i], (-1 / p_sel[i] ** 2, ref[:, i]))
-                p_sel[i] = self._p(lam)
+                chosen_against = ref[:, i].copy()
+                lam, ref[:, i] = _best_match(C[n], chosen_against, (-1 / p_sel[i] ** 2, chosen_against) if follow else None)
+                p_sel[i], last[i] = self._p(lam), (k[n], chosen_against, lam)
             w, f = omega[todo], p_sel[todo].imag - omega[todo]
             done = np.abs(f) <= tol * np.maximum(np.abs(p_sel[todo].imag), 1.0)
             w0, f0 = prev[0, todo], prev[1, todo]
@@ -383,6 +411,10 @@ class FlutterSystem:
             todo = todo[~done]
             if todo.size == 0:
                 break
+        if follow:
+            C = self.pk_matrix(speed, np.array([k for k, _, _ in last]))
+            if not all(_confirms(C[i], r, lam) for i, (_, r, lam) in enumerate(last)):
+                return self.pk_track(speed, *start, tol, iterations, follow=False)
         return p_sel, ref
 
     def pk_sweep(self, speeds, branches=None):
