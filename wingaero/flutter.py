@@ -311,8 +311,9 @@ class FlutterSystem:
         takes over in a bracket widening from 0.1 % to 5 %. The global search decided which
         branch and which crossing are critical; a discretization that changes the result by
         less than the tolerance cannot reorder them except at a tie within that tolerance.
-        Returns None when no root is found (the caller then searches). The root is found on
-        followed eigenpairs and confirmed on the whole eigenproblem, or found again on whole ones.
+        Returns None when no root is found (the caller then searches). With ``follow`` the
+        secant runs on followed eigenpairs; anything but a root confirmed on the whole
+        eigenproblem sends it back to whole eigenproblems from the start.
         """
         k0 = guess.reduced_frequency
         start = self._neutral(guess)
@@ -333,18 +334,19 @@ class FlutterSystem:
             ok = False
         if ok:
             wf, _, _, mu = on_branch(kf)
-            ok = not follow or self._neutral_here(kf, ref, mu)
+        if follow and not (ok and self._neutral_here(kf, ref, mu)):  # anything but a confirmed root: on whole ones
+            return self.flutter_near(guess, max_speed, follow=False)
         if not ok:
             for width in (1e-3, 1e-2, 5e-2):
-                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start, follow)
+                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start, follow=False)
                 evaluations[0] += n
                 if kf is not None:
                     break
             else:
-                return self.flutter_near(guess, max_speed, follow=False) if follow else None
+                return None
         vf = wf * self.b / (kf * self.cos)
         if not np.isfinite(vf) or vf > max_speed:
-            return self.flutter_near(guess, max_speed, follow=False) if follow else None
+            return None
         return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations[0])
 
     def _hump(self, k_lo, k_hi, ref):
