@@ -154,10 +154,13 @@ class FlutterSystem:
         self.cos = np.cos(wing.sweep_rad)
 
     # --- k-method -------------------------------------------------------------
+    def k_matrix(self, k):
+        """K^-1 (M + A(k)), stacked over the shape of ``k``."""
+        return self._Kinv @ (self.M + self.aero.matrix(np.asarray(k, float)))
+
     def k_eigen(self, k):
         """Eigenvalues mu (..., n) and vectors (..., n, n) of K^-1 (M + A(k))."""
-        B = self.M + self.aero.matrix(k)
-        return np.linalg.eig(self._Kinv @ B)
+        return np.linalg.eig(self.k_matrix(k))
 
     def _k_branch(self, mu):
         omega = 1 / np.sqrt(np.where(mu.real > 0, mu.real, np.nan))
@@ -202,9 +205,6 @@ class FlutterSystem:
         V = omega * self.b / (k[:, None] * self.cos)
         return k, omega, g, V, shapes
 
-    def _k_matrix(self, k):
-        return self._Kinv @ (self.M + self.aero.matrix(np.array(k)))
-
     def _branch(self, ref, last=None, follow=True):
         """g(k) on the branch resembling ``ref``: a function returning omega, g, shape and mu at k. With
         ``follow``, each call follows the eigenpair of the call before (:func:`_best_match`), starting from
@@ -212,14 +212,14 @@ class FlutterSystem:
         state = [last]
 
         def at(k):
-            state[0] = _best_match(self._k_matrix(k), ref, state[0] if follow else None)
+            state[0] = _best_match(self.k_matrix(k), ref, state[0] if follow else None)
             omega, g = self._k_branch(state[0][0])
             return float(omega), float(g), state[0][1], state[0][0]
         return at
 
     def _neutral_here(self, k, ref, mu):
         """Whether the followed ``mu`` at ``k`` is the whole eigenproblem's branch and neutral there."""
-        return _confirms(self._k_matrix(k), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
+        return _confirms(self.k_matrix(k), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
 
     def _k_root(self, k_lo, k_hi, ref, last=None, follow=True):
         """Refine g(k) = 0 on the branch resembling ``ref`` inside [k_lo, k_hi]. A root found on followed
@@ -338,7 +338,7 @@ class FlutterSystem:
             return self.flutter_near(guess, max_speed, follow=False)
         if not ok:
             for width in (1e-3, 1e-2, 5e-2):
-                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, start, follow=False)
+                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, follow=False)
                 evaluations[0] += n
                 if kf is not None:
                     break
