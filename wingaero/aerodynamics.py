@@ -149,16 +149,16 @@ class StripTheory:
         slope = flow.slope(wing)
         # dimensional factor of each (load, motion) entry and its row in the virtual work
         powers = np.array([[2, 3, 3, 4], [3, 4, 4, 5]])
-        shape = (2, 4, T.shape[1], T.shape[1])
-        self.G_nc = np.empty(shape)
-        self.G_c = np.empty(shape)
+        self.size = T.shape[1]
+        # (noncirculatory, circulatory) x (load, motion) shape matrices, kept as one (16, n * n) array so that
+        # A(k) is one matrix product
+        G = np.empty((2, 2, 4, self.size, self.size))
         for i, row in enumerate(("h", "theta")):  # delta W = L delta h + M delta theta
             for j, col in enumerate(MOTIONS):
                 scale = np.pi * flow.density * b ** powers[i, j]
-                self.G_nc[i, j] = scale * T.T @ model.pair(row, col) @ T
-                self.G_c[i, j] = scale * T.T @ model.pair(row, col, lambda eta: slope(eta) / (2 * np.pi)) @ T
-        # both parts' 16 shape matrices as one (16, n * n) array, so that A(k) is one matrix product
-        self._G = np.concatenate([self.G_nc, self.G_c]).reshape(16, -1).astype(complex)
+                G[0, i, j] = scale * T.T @ model.pair(row, col) @ T
+                G[1, i, j] = scale * T.T @ model.pair(row, col, lambda eta: slope(eta) / (2 * np.pi)) @ T
+        self._G = G.reshape(16, -1).astype(complex)
 
     def coefficients(self, k):
         C = theodorsen(k, self.flow.theodorsen)
@@ -168,6 +168,5 @@ class StripTheory:
     def matrix(self, k):
         """A(k), stacked over the shape of ``k`` [kg]."""
         nc, circ = self.coefficients(k)
-        n = self.G_nc.shape[-1]
         coefficients = np.concatenate([nc, circ], axis=-2).reshape(nc.shape[:-2] + (16,))
-        return (coefficients @ self._G).reshape(nc.shape[:-2] + (n, n))
+        return (coefficients @ self._G).reshape(nc.shape[:-2] + (self.size, self.size))
