@@ -10,7 +10,8 @@ import pytest
 import xarray as xr
 
 from wingaero.atmosphere import standard_atmosphere
-from wingaero.cases import CaseError, analyze, load_case, parse_case, read_case_data
+from wingaero.analysis import analyze
+from wingaero.cases import CaseError, load_case, parse_case, read_case_data
 from wingaero.convergence import certified_analysis
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,20 +32,20 @@ def goland(flow_lines):
 
 
 def test_altitude_gives_the_standard_density_and_mach_and_eas():
-    res = analyze(goland({"altitude": 11000.0}))
+    res = analyze(goland({"altitude": 11000.0})).to_json()
     assert res["density_kg_m3"] == pytest.approx(0.3639, abs=5e-5) and res["altitude_m"] == 11000.0
     assert res["speed_of_sound_m_s"] == pytest.approx(295.07, abs=5e-3)
     v = res["flutter_speed_m_s"]
     assert res["flutter_mach"] == pytest.approx(v / 295.0696, rel=1e-6)
     assert res["flutter_equivalent_airspeed_m_s"] == pytest.approx(v * np.sqrt(0.363918 / 1.225), rel=1e-5)
     # the same as the density given by hand
-    by_hand = analyze(goland({"density": standard_atmosphere(11000.0)["density"]}))
+    by_hand = analyze(goland({"density": standard_atmosphere(11000.0)["density"]})).to_json()
     assert by_hand["flutter_speed_m_s"] == v and by_hand["altitude_m"] is None
     assert by_hand["speed_of_sound_m_s"] == pytest.approx(340.294, abs=1e-3)  # sea level unless told
 
 
 def test_speed_of_sound_can_be_given():
-    res = analyze(goland({"density": 1.225, "speed_of_sound": 300.0}))
+    res = analyze(goland({"density": 1.225, "speed_of_sound": 300.0})).to_json()
     assert res["flutter_mach"] == pytest.approx(res["flutter_speed_m_s"] / 300.0, rel=1e-15)
 
 
@@ -67,15 +68,15 @@ def test_both_density_and_altitude_exit_2_naming_both(tmp_path):
 
 
 def test_the_correction_changes_nothing_unless_asked():
-    plain, none = analyze(load_case("goland")), analyze(goland({"density": 1.225, "compressibility": "none"}))
+    plain, none = analyze(load_case("goland")).to_json(), analyze(goland({"density": 1.225, "compressibility": "none"})).to_json()
     assert plain == none
 
 
 def test_prandtl_glauert_divergence_is_the_matched_closed_form():
     """Divergence pressure scales as 1/a0 (steady strip theory), so on an unswept wing the matched point
     solves V = V_0 (1 - (V/a)^2)^(1/4), V_0 the incompressible speed: Goland's 252.3 m/s -> 220.3 m/s."""
-    v0 = analyze(load_case("goland"))["divergence_speed_m_s"]
-    res = analyze(goland({"density": 1.225, "compressibility": "prandtl-glauert"}))
+    v0 = analyze(load_case("goland")).to_json()["divergence_speed_m_s"]
+    res = analyze(goland({"density": 1.225, "compressibility": "prandtl-glauert"})).to_json()
     v, a = res["divergence_speed_m_s"], res["speed_of_sound_m_s"]
     assert v == pytest.approx(v0 * (1 - (v / a) ** 2) ** 0.25, rel=1e-5)
     assert v < 0.9 * v0
@@ -85,11 +86,11 @@ def test_prandtl_glauert_flutter_is_at_its_own_mach_number():
     """The reported flutter point, recomputed with the slope corrected at its own reported Mach number,
     is itself (within the certification tolerance)."""
     case = goland({"density": 1.225, "compressibility": "prandtl-glauert"})
-    res = analyze(case)
+    res = analyze(case).to_json()
     again = certified_analysis(case.wing, replace(case.flow, prandtl_glauert_mach=res["flutter_mach"]), case.max_speed,
                                ("flutter",))
-    assert again.values["flutter_speed_m_s"] == pytest.approx(res["flutter_speed_m_s"], rel=3e-6)
-    assert res["flutter_speed_m_s"] < analyze(load_case("goland"))["flutter_speed_m_s"]
+    assert again.flutter.speed == pytest.approx(res["flutter_speed_m_s"], rel=3e-6)
+    assert res["flutter_speed_m_s"] < analyze(load_case("goland")).to_json()["flutter_speed_m_s"]
 
 
 def test_mach_above_one_is_an_error():
@@ -116,7 +117,7 @@ def test_envelope_writes_its_dataset_and_figure(tmp_path):
     np.testing.assert_allclose(ds.flutter_mach, ds.flutter_speed / ds.speed_of_sound, rtol=1e-12)
     # the flutter speed at 12 km is that of analyze with flow.altitude = 12000
     # (to round-off: the command runs one BLAS thread)
-    assert float(ds.flutter_speed[-1]) == pytest.approx(analyze(goland({"altitude": 12000.0}))["flutter_speed_m_s"],
+    assert float(ds.flutter_speed[-1]) == pytest.approx(analyze(goland({"altitude": 12000.0})).to_json()["flutter_speed_m_s"],
                                                         rel=1e-12)
     # divergence is static: its dynamic pressure, hence its equivalent airspeed, does not depend on the altitude
     eas = ds.divergence_equivalent_airspeed.values
@@ -135,11 +136,11 @@ def test_envelope_needs_an_output_and_valid_altitudes(tmp_path):
 
 def test_the_picture_and_the_animation_use_the_corrected_flow():
     """With the correction, the V-g diagram of --plot crosses zero at the matched flutter point."""
-    from wingaero.cases import figure_datasets, flutter_shape_dataset
+    from wingaero.analysis import figure_datasets, flutter_shape_dataset
     case = goland({"density": 1.225, "compressibility": "prandtl-glauert"})
-    res = analyze(case, 3)
+    res = analyze(case, 3).wing
     vg, _ = figure_datasets(case, res)
-    g, v = vg.damping.sel(mode=res["flutter_mode"]), res["flutter_speed_m_s"]
+    g, v = vg.damping.sel(mode=res.flutter.mode), res.flutter.speed
     assert float(g.sel(speed=slice(None, 0.99 * v)).max()) < 0 < float(g.sel(speed=slice(1.01 * v, None)).min())
     assert flutter_shape_dataset(case, res).attrs["flutter_speed_m_s"] == v
 

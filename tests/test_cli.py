@@ -173,7 +173,8 @@ def test_every_path_problem_exits_2_with_one_line(tmp_path, kind):
 def test_configurations_carry_the_top_level_stores_and_report_each():
     """[[configurations]]: the top-level keys are the case's own wing; each configuration adds its stores
     to the top-level ones; mass_ratio is a store's mass over the clean wing's."""
-    from wingaero.cases import analyze, load_case, parse_case
+    from wingaero.analysis import analyze
+    from wingaero.cases import load_case, parse_case
     import tomllib
     data = tomllib.loads(GOLAND + """
 [[stores]]
@@ -193,7 +194,7 @@ name = "with a pylon store"
     assert case.wing.stores[0].mass == pytest.approx(0.1 * wing.mass, rel=1e-15)
     names = dict(case.configurations)
     assert len(names["with a pylon store"].stores) == 2 and names["as is"].stores == case.wing.stores
-    out = analyze(case, frequencies=3)
+    out = analyze(case, frequencies=3).to_json()
     assert set(out["configurations"]) == {"as is", "with a pylon store"}
     assert out["configurations"]["as is"] == {k: v for k, v in out.items() if k not in ("title", "configurations")}
     pylon = out["configurations"]["with a pylon store"]
@@ -216,7 +217,7 @@ def test_the_paper_wing_is_an_ordinary_case_file():
     from wingaero.convergence import certified_analysis
     r = certified_analysis(PaperCase().wing(0.0, configuration="tip store"), PaperCase().flow, 500.0, ("flutter",))
     # two certified answers (different reported sets refine differently): within twice the tolerance
-    assert out["configurations"]["tip store"]["flutter_speed_m_s"] == pytest.approx(r.values["flutter_speed_m_s"],
+    assert out["configurations"]["tip store"]["flutter_speed_m_s"] == pytest.approx(r.flutter.speed,
                                                                                       rel=2e-6)
 
 
@@ -232,14 +233,15 @@ def test_plot_draws_the_vg_diagram_and_the_modes(tmp_path):
 def test_figure_datasets_mark_the_certified_flutter_point():
     """The V-g diagram drawn by --plot crosses zero where analyze puts the flutter point (p-k on the same
     matrices: a consistency check of the picture, not an independent solution)."""
-    from wingaero.cases import analyze, figure_datasets, load_case
+    from wingaero.analysis import analyze, figure_datasets
+    from wingaero.cases import load_case
     case = load_case("goland")
-    res = analyze(case, 3)
+    res = analyze(case, 3).wing
     vg, shapes = figure_datasets(case, res)
-    g = vg.damping.sel(mode=res["flutter_mode"])
-    v = res["flutter_speed_m_s"]
+    g = vg.damping.sel(mode=res.flutter.mode)
+    v = res.flutter.speed
     assert float(g.sel(speed=slice(None, 0.99 * v)).max()) < 0 < float(g.sel(speed=slice(1.01 * v, None)).min())
-    np.testing.assert_allclose(shapes.frequency.values, res["natural_frequencies_hz"][:3], rtol=1e-12)
+    np.testing.assert_allclose(shapes.frequency.values, res.certified.natural_frequencies[:3], rtol=1e-12)
 
 
 @pytest.mark.parametrize("given, expected", [(None, "1"), ("2", "2")])

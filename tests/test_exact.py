@@ -111,13 +111,13 @@ def test_certified_galerkin_matches_exact_with_stores_anywhere(name):
     w = _stored(base, stores)
     r = certified_analysis(w, Flow(), 1000.0, count=4)
     assert r.converged
-    omega = 2 * np.pi * r.values["natural_frequencies_hz"]
+    omega = 2 * np.pi * r.natural_frequencies
     exact = ExactWing(w, Flow(density=0.0)).natural_frequencies(4, omega_max=1.1 * omega[3], points=400)
     np.testing.assert_allclose(omega, exact, rtol=EXACT_RTOL)
-    if r.values["flutter_speed_m_s"] is not None:
-        V, w_f = ExactWing(w).flutter(r.values["flutter_speed_m_s"], 2 * np.pi * r.values["flutter_frequency_hz"])
-        assert r.values["flutter_speed_m_s"] == pytest.approx(V, rel=EXACT_RTOL)
-        assert 2 * np.pi * r.values["flutter_frequency_hz"] == pytest.approx(w_f, rel=EXACT_RTOL)
+    if r.flutter.found:
+        V, w_f = ExactWing(w).flutter(r.flutter.speed, r.flutter.angular_frequency)
+        assert r.flutter.speed == pytest.approx(V, rel=EXACT_RTOL)
+        assert r.flutter.angular_frequency == pytest.approx(w_f, rel=EXACT_RTOL)
 
 
 def test_single_polynomial_converges_only_algebraically_with_an_interior_store():

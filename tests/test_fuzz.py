@@ -12,7 +12,8 @@ import tomllib
 
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from wingaero.cases import CaseError, analyze, load_case, parse_case
+from wingaero.analysis import analyze
+from wingaero.cases import CaseError, load_case, parse_case
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [tomllib.loads((ROOT / "data/cases" / n).read_text()) for n in ("goland.toml", "graphite-epoxy-plate.toml")]
@@ -108,7 +109,7 @@ def test_analyze_after_parse_never_raises_anything_else(doc):
     except CaseError:
         return
     try:
-        res = analyze(case)
+        res = analyze(case).to_json()
     except (FloatingPointError, ValueError) as err:  # the CLI turns these into exit status 2
         assert "\n" not in str(err)
         return

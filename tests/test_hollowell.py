@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from wingaero import datasets
-from wingaero.cases import analyze, load_case
+from wingaero.analysis import analyze
+from wingaero.cases import load_case
 from wingaero.studies import hollowell as h
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,7 +104,7 @@ def test_example_case_is_the_studys_plate():
     plate = h.HollowellPlate()
     assert case.wing == plate.wing(h.LAYUPS["[+30_2/0]s"])
     assert case.flow == plate.flow("2pi") and case.max_speed == plate.max_speed
-    out = analyze(case, frequencies=h.MODES)
+    out = analyze(case, frequencies=h.MODES).to_json()
     c = COMMITTED.sel(plate="[+30_2/0]s", lift_curve_slope="2pi")
     assert out["flutter_speed_m_s"] == pytest.approx(float(c.flutter_speed), rel=RTOL)
     assert out["divergence_speed_m_s"] is None

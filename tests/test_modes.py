@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from wingaero.cases import analyze, load_case
+from wingaero.analysis import analyze
+from wingaero.cases import load_case
 from wingaero.galerkin import Discretization, GalerkinModel
 from wingaero.materials import GRAPHITE_EPOXY, Ply
 from wingaero.modes import DOMINANT, bending_share, mode_labels, nodes, ordinal
@@ -55,7 +56,7 @@ def test_a_strongly_coupled_laminate_is_named_coupled_and_an_orthotropic_one_is_
 
 
 def test_goland_flutters_in_its_first_torsion_branch():
-    res = analyze(load_case("goland"))
+    res = analyze(load_case("goland")).to_json()
     assert res["mode_labels"][:2] == ["1st bending", "1st torsion"]
     assert len(res["mode_labels"]) == len(res["natural_frequencies_hz"])
     assert res["flutter_mode"] == 2 and res["flutter_mode_label"] == "1st torsion"
@@ -64,7 +65,7 @@ def test_goland_flutters_in_its_first_torsion_branch():
 def test_no_flutter_has_no_flutter_label():
     case = load_case("goland")
     from dataclasses import replace
-    res = analyze(replace(case, max_speed=100.0))
+    res = analyze(replace(case, max_speed=100.0)).to_json()
     assert res["flutter_speed_m_s"] is None and res["flutter_mode_label"] is None
 
 
@@ -81,7 +82,7 @@ def test_certified_labels_and_the_sweep_dataset_carry_the_same_names():
     from wingaero.engine import Engine
     from wingaero.modes import certified_mode_labels
     from wingaero.sweep import parse_vary, sweep
-    assert certified_mode_labels(load_case("goland").wing, 3) == analyze(load_case("goland"))["mode_labels"][:3]
+    assert certified_mode_labels(load_case("goland").wing, 3) == analyze(load_case("goland")).to_json()["mode_labels"][:3]
     data = read_case_data("goland")
     ds = sweep(data, [parse_vary("flow.density=0.6,1.225", data)], Engine(1))
     assert list(ds.flutter_mode_label.values) == ["1st torsion", "1st torsion"]

@@ -77,9 +77,10 @@ def test_animate_without_flutter_says_so(tmp_path):
 
 def test_the_flutter_shape_is_the_certified_neutral_mode():
     """Goland's flutter mode: the twist of its first-torsion branch leads, with plunge in (nearly) quadrature."""
-    from wingaero.cases import analyze, flutter_shape_dataset, load_case
+    from wingaero.analysis import analyze, flutter_shape_dataset
+    from wingaero.cases import load_case
     case = load_case("goland")
-    ds = flutter_shape_dataset(case, analyze(case))
+    ds = flutter_shape_dataset(case, analyze(case).wing)
     assert ds.attrs["flutter_mode_label"] == "1st torsion"
     assert float(ds.theta_real[-1]) == pytest.approx(1.0) and float(ds.theta_imag[-1]) == pytest.approx(0.0, abs=1e-12)
     assert abs(float(ds.h_imag[-1])) > abs(float(ds.h_real[-1]))  # plunge a quarter period from twist, mostly

@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from wingaero.cases import CaseError, analyze, parse_case, read_case_data
+from wingaero.analysis import analyze
+from wingaero.cases import CaseError, parse_case, read_case_data
 from wingaero.engine import Engine
 from wingaero.sweep import assign, numeric_keys, parse_values, parse_vary, sweep
 
@@ -49,7 +50,7 @@ def test_each_point_is_what_analyze_reports():
     for eps in (0.0, 0.1):
         for lam in (0.0, 15.0, 30.0):
             point = assign(assign(data, "stores.0.cg_offset", eps), "geometry.sweep", lam)
-            ref = analyze(parse_case(point), 3)
+            ref = analyze(parse_case(point), 3).to_json()
             got = ds.sel(stores_0_cg_offset=eps, geometry_sweep=lam)
             assert float(got.flutter_speed) == ref["flutter_speed_m_s"]
             assert int(got.flutter_mode) == ref["flutter_mode"]

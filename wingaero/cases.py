@@ -1,9 +1,9 @@
-"""Case files (TOML, SI units): loading with strict validation, and the standard analysis.
+"""Case files (TOML, SI units): loading with strict validation (the analysis is :mod:`wingaero.analysis`).
 
 Every problem in a case file raises :class:`CaseError` whose message is one line
 naming the key and what is allowed.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from importlib import resources
 import copy
 import math
@@ -11,15 +11,12 @@ import numbers
 import os
 import tomllib
 
-import numpy as np
-
 from .aerodynamics import Flow
-from .atmosphere import SEA_LEVEL_SPEED_OF_SOUND, equivalent_airspeed, standard_atmosphere
+from .atmosphere import SEA_LEVEL_SPEED_OF_SOUND, standard_atmosphere
 from .checks import require_choice, require_folder, require_positive
-from .convergence import DEFAULT_TOLERANCE, START_TERMS, certified_analysis, matched_point
-from .galerkin import Discretization, element_breaks
+from .convergence import DEFAULT_TOLERANCE, START_TERMS
+from .galerkin import Discretization
 from .materials import GRAPHITE_EPOXY, Material, Ply
-from .modes import system_labels
 from .section import BeamSection, LaminateSection
 from .wing import Store, Wing
 
@@ -331,174 +328,3 @@ def output_folder(option, path):
         return require_folder(option, path)
     except ValueError as err:
         raise CaseError(str(err)) from None
-
-
-def _clean(x):
-    return None if x is None else float(x)
-
-
-def _error(e):
-    """An error estimate for JSON: None where it cannot be estimated (only one discretization has the result)."""
-    e = np.asarray(e, float)
-    values = [float(x) if np.isfinite(x) else None for x in np.atleast_1d(e)]
-    return values if e.ndim else values[0]
-
-
-#: Mach number above which a reported point is warned about: the strip theory is incompressible
-MACH_WARNING = 0.5
-def _mach_and_eas(case, speed):
-    """Mach number and equivalent airspeed [m/s] of a free-stream ``speed`` [m/s] (None: None)."""
-    if speed is None:
-        return None, None
-    return speed / case.air.speed_of_sound, float(equivalent_airspeed(speed, case.flow.density))
-
-
-def mach_warnings(result):
-    """One-line warnings for the points of an :func:`analyze` result above Mach :data:`MACH_WARNING`, one per wing."""
-    out = []
-    for name, res in [(None, result), *result.get("configurations", {}).items()]:
-        high = [f"{kind} at {res[kind + '_speed_m_s']:.4g} m/s is Mach {res[kind + '_mach']:.3g}"
-                for kind in ("flutter", "divergence") if (res[kind + "_mach"] or 0) > MACH_WARNING]
-        if high:
-            corrected = res["compressibility"] == "prandtl-glauert"
-            out.append(("" if name is None else f"configuration {name!r}: ") + " and ".join(high)
-                       + f" (> {MACH_WARNING:g}): the strip theory is "
-                       + ("incompressible but for the Prandtl-Glauert lift-curve slope" if corrected else
-                          "incompressible (flow.compressibility = 'prandtl-glauert' corrects its lift-curve slope)"))
-    return out
-
-
-def _results(case, wing, frequencies):
-    """The standard results of one wing of a case (every key of :func:`analyze` but title and configurations)."""
-    r = certified_analysis(wing, case.flow, case.max_speed, count=frequencies, discretization=case.discretization,
-                           tolerance=case.tolerance, fixed=case.fixed_terms)
-    if case.air.compressibility == "prandtl-glauert":
-        def matched(kind):
-            return matched_point(wing, case.flow, case.max_speed, case.air.speed_of_sound, kind, r, count=frequencies,
-                                 discretization=case.discretization, tolerance=case.tolerance, fixed=case.fixed_terms)
-        divergence, r = matched("divergence"), matched("flutter")
-        keys = ("divergence_speed_m_s", "divergence_dynamic_pressure_pa")
-        r = replace(r, values={**r.values, **{k: divergence.values[k] for k in keys}},
-                    error={**r.error, **{k: divergence.error[k] for k in keys}})
-    v = r.values
-    numbers = [x for x in (*v["natural_frequencies_hz"], v["divergence_dynamic_pressure_pa"], v["flutter_speed_m_s"],
-                           v["flutter_frequency_hz"]) if x is not None]
-    if not np.all(np.isfinite(numbers)):
-        raise FloatingPointError("a result is not finite")
-    flutter_mach, flutter_eas = _mach_and_eas(case, _clean(v["flutter_speed_m_s"]))
-    divergence_mach, divergence_eas = _mach_and_eas(case, _clean(v["divergence_speed_m_s"]))
-    d = r.discretization
-    labels = system_labels(r.state[0], max(frequencies, r.state[0].n_modes))
-    return {
-        "natural_frequencies_hz": [float(f) for f in v["natural_frequencies_hz"]],
-        "mode_labels": labels[:len(v["natural_frequencies_hz"])],
-        "divergence_speed_m_s": _clean(v["divergence_speed_m_s"]),
-        "divergence_dynamic_pressure_pa": _clean(v["divergence_dynamic_pressure_pa"]),
-        "divergence_search_limit_m_s": case.max_speed,
-        "flutter_speed_m_s": _clean(v["flutter_speed_m_s"]),
-        "flutter_frequency_hz": _clean(v["flutter_frequency_hz"]),
-        "flutter_reduced_frequency": _clean(v["flutter_reduced_frequency"]),
-        "flutter_mode": None if v["flutter_mode"] is None else int(v["flutter_mode"]),
-        "flutter_mode_label": None if v["flutter_mode"] is None else labels[int(v["flutter_mode"]) - 1],
-        "flutter_speed_pk_m_s": _clean(v["flutter_speed_pk_m_s"]),
-        "flutter_search_limit_m_s": case.max_speed,
-        "density_kg_m3": case.flow.density,
-        "altitude_m": case.air.altitude,
-        "speed_of_sound_m_s": case.air.speed_of_sound,
-        "compressibility": case.air.compressibility,
-        "flutter_mach": flutter_mach,
-        "flutter_equivalent_airspeed_m_s": flutter_eas,
-        "divergence_mach": divergence_mach,
-        "divergence_equivalent_airspeed_m_s": divergence_eas,
-        "discretization_error": {k: _error(e) for k, e in r.error.items()},
-        "discretization": {"elements": d.elements, "basis": d.basis, "terms": d.terms,
-                           "element_breaks": [float(x) for x in (element_breaks(wing) if d.elements == "stores" else (0.0, 1.0))],
-                           "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged},
-    }
-
-
-def analyze(case, frequencies=8):
-    """The standard results of a case, as a JSON-ready dict (SI; speeds are free-stream V).
-
-    Certified: unless the case fixes ``solution.terms``, the discretization is refined
-    until two successive ones agree within ``solution.tolerance`` on every reported
-    number; ``discretization_error`` holds the estimated relative error of each. The
-    top-level keys are those of the wing with its top-level stores; a case with
-    ``[[configurations]]`` adds ``configurations``: name -> the same keys for each.
-    """
-    out = {"title": case.title, **_results(case, case.wing, frequencies)}
-    if case.configurations:
-        out["configurations"] = {name: _results(case, wing, frequencies) for name, wing in case.configurations}
-    return out
-
-
-def _flutter_flow(case, result):
-    """The flow of the flutter point of ``result``: the case's, its slope corrected at the point's normal Mach
-    number when the case asks for Prandtl-Glauert."""
-    if result["compressibility"] != "prandtl-glauert" or result["flutter_mach"] is None:
-        return case.flow
-    return replace(case.flow, prandtl_glauert_mach=result["flutter_mach"] * math.cos(case.wing.sweep_rad))
-
-
-def figure_datasets(case, result, branches=6, points=150):
-    """The V-g/V-f (p-k) and the in-vacuo mode shapes of a case's wing at the discretization ``result``
-    (from :func:`analyze`) was certified at, for :func:`wingaero.plotting.case_figure`. The speeds run to
-    1.25 V_F, or to the search limit when there is no flutter. With the Prandtl-Glauert correction the
-    lift-curve slope is that of the flutter point's Mach number (the diagram then crosses zero there)."""
-    from .flutter import FlutterSystem
-    from .vibration import vibration_dataset
-    d = result["discretization"]
-    disc = Discretization(d["terms"], d["basis"], d["elements"])
-    system = FlutterSystem(case.wing, _flutter_flow(case, result), disc)
-    v = result["flutter_speed_m_s"]
-    top = min(1.25 * v, case.max_speed) if v is not None else case.max_speed
-    speeds = np.linspace(top / points, top, points)
-    vg = system.vg_dataset(speeds, roots=system.pk_sweep(speeds, branches)) if case.flow.density > 0 else None
-    return vg, vibration_dataset(case.wing, disc, count=3)
-
-
-def flutter_shape_dataset(case, result, eta=None):
-    """The flutter eigenvector of a case's wing as a Dataset (dim ``eta``), for
-    :func:`wingaero.plotting.flutter_animation`; None when ``result`` (from :func:`analyze`) has no flutter.
-
-    The neutral k-method eigenvector at the certified flutter point, on the discretization it was
-    certified at, gives h(eta) and theta(eta) as complex amplitudes of the motion
-    Re[(h, theta) exp(i omega_F t)], scaled together (their ratio is the eigenvector's) so that the
-    larger of max|h| / b and max|theta| is 1, and turned so that that entry is real and positive.
-
-    Parameters
-    ----------
-    case : Case
-    result : dict  from :func:`analyze` (its top-level wing)
-    eta : array_like, optional  spanwise stations x2/l [-] (41 by default)
-
-    Returns
-    -------
-    xarray.Dataset or None
-        ``h_real``, ``h_imag`` [m], ``theta_real``, ``theta_imag`` [rad]; attributes the flutter speed
-        [m/s], frequency [Hz], branch and its label, the semispan, chord, elastic axis and sweep of the wing
-    """
-    import xarray as xr
-    from .flutter import FlutterPoint, FlutterSystem
-    if result["flutter_speed_m_s"] is None:
-        return None
-    d = result["discretization"]
-    system = FlutterSystem(case.wing, _flutter_flow(case, result), Discretization(d["terms"], d["basis"], d["elements"]))
-    point = FlutterPoint(result["flutter_speed_m_s"], 2 * np.pi * result["flutter_frequency_hz"],
-                         result["flutter_reduced_frequency"], result["flutter_mode"], case.max_speed)
-    eta = np.linspace(0, 1, 41) if eta is None else np.asarray(eta, float)
-    fields = system.model.fields_at(system.T @ system.neutral_shape(point), eta)
-    h, theta = fields["h"], fields["theta"]
-    both = np.concatenate([h / case.wing.semichord, theta])
-    h, theta = (x / both[np.argmax(np.abs(both))] for x in (h, theta))
-    wing = case.wing
-    return xr.Dataset(
-        {"h_real": ("eta", h.real, {"units": "m", "long_name": "plunge (up), in phase"}),
-         "h_imag": ("eta", h.imag, {"units": "m", "long_name": "plunge (up), a quarter period ahead"}),
-         "theta_real": ("eta", theta.real, {"units": "rad", "long_name": "twist (nose up), in phase"}),
-         "theta_imag": ("eta", theta.imag, {"units": "rad", "long_name": "twist (nose up), a quarter period ahead"})},
-        coords={"eta": ("eta", eta, {"units": "1", "long_name": "spanwise station x2/l"})},
-        attrs={"title": result["title"], "flutter_speed_m_s": result["flutter_speed_m_s"],
-               "flutter_frequency_hz": result["flutter_frequency_hz"], "flutter_mode": result["flutter_mode"],
-               "flutter_mode_label": result["flutter_mode_label"], "semispan": wing.semispan, "chord": wing.chord,
-               "elastic_axis": wing.section.elastic_axis, "sweep_deg": wing.sweep})

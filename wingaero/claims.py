@@ -146,7 +146,7 @@ def _stores_divergence(d):
     from .paper import load_paper_case
     case = load_paper_case()
     q = [certified_analysis(case.wing(20.0, -30.0, c), case.flow, case.max_speed, ("divergence",),
-                            tolerance=case.tolerance, warn=False).values["divergence_dynamic_pressure_pa"]
+                            tolerance=case.tolerance, warn=False).divergence.dynamic_pressure
          for c in ("clean", "wing and tip stores")]
     change = abs(q[1] / q[0] - 1)
     return f"phi = 20, Lambda = -30 deg: relative change {change:.1e}", "by construction" if change < 1e-8 else "not"

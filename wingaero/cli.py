@@ -16,7 +16,8 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402 (after the thread setting)
 
-from .cases import EXAMPLES, CaseError, analyze, load_case, mach_warnings, output_folder
+from .analysis import analyze
+from .cases import EXAMPLES, CaseError, load_case, output_folder
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,24 +66,24 @@ def _summary(res):
 def _plot(case, res, path):
     import matplotlib
     matplotlib.use("Agg")
-    from .cases import figure_datasets
+    from .analysis import figure_datasets
     from .plotting import case_figure
-    vg, shapes = figure_datasets(case, res)
+    vg, shapes = figure_datasets(case, res.wing)
     if vg is None:
         print("wingaero: --plot: no V-g diagram in vacuum (flow.density = 0)", file=sys.stderr)
         return
-    case_figure(vg, shapes, res).savefig(path, dpi=120)
+    case_figure(vg, shapes, res.to_json()).savefig(path, dpi=120)
     print(f"picture written to {path}", file=sys.stderr)
 
 
 def _animate(case, res, path):
     import matplotlib
     matplotlib.use("Agg")
-    from .cases import flutter_shape_dataset
+    from .analysis import flutter_shape_dataset
     from .plotting import flutter_animation
-    shape = flutter_shape_dataset(case, res)
+    shape = flutter_shape_dataset(case, res.wing)
     if shape is None:
-        print(f"wingaero: --animate: no flutter below {res['flutter_search_limit_m_s']:g} m/s, nothing to animate",
+        print(f"wingaero: --animate: no flutter below {case.max_speed:g} m/s, nothing to animate",
               file=sys.stderr)
         return 1
     flutter_animation(shape, path)
@@ -149,7 +150,7 @@ def main(argv=None):
                 warnings.simplefilter("always")
                 case = load_case(args.case)
                 res = analyze(case)
-            for message in [*dict.fromkeys(str(w.message).splitlines()[0] for w in caught), *mach_warnings(res)]:
+            for message in [*dict.fromkeys(str(w.message).splitlines()[0] for w in caught), *res.mach_warnings()]:
                 print(f"wingaero: warning: {message}", file=sys.stderr)
         except (np.linalg.LinAlgError, FloatingPointError) as err:
             # values each in range but together beyond double precision (e.g. 1e-9 m chord, 1e16 N m^2)
@@ -158,7 +159,7 @@ def main(argv=None):
         except ValueError as err:  # CaseError, or a solver's refusal that names the key (solution.terms, ...)
             print(f"wingaero: {err}", file=sys.stderr)
             return 2
-        print(json.dumps(res, allow_nan=False) if args.json else _summary(res))
+        print(json.dumps(res.to_json(), allow_nan=False) if args.json else _summary(res.to_json()))
         if args.plot:
             _plot(case, res, args.plot)
         if args.animate:

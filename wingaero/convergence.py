@@ -10,12 +10,14 @@ with a store away from the tip; there the estimate is honest about the coarse re
 but can understate the error of the fine one (book, "Numerical checks").
 """
 from dataclasses import dataclass, replace
+from typing import Optional
 import warnings
 
 import numpy as np
 
 from .flutter import FlutterSystem
 from .galerkin import Discretization
+from .results import ERROR_KEYS, CertifiedAnalysis, Divergence, ErrorEstimate, FlutterPoint
 from .static import divergence_pressure, divergence_speed
 
 #: relative agreement asked of two successive discretizations (``solution.tolerance``)
@@ -26,28 +28,32 @@ START_TERMS, STEP, MAX_TERMS = 8, 2, 24
 QUANTITIES = ("frequencies", "divergence", "flutter")
 
 
-@dataclass(frozen=True)
-class Certified:
-    """Results of one discretization with their estimated relative errors.
+@dataclass(frozen=True, kw_only=True)
+class Level:
+    """The results of one discretization, before certification (what :func:`certify` compares).
 
-    ``values`` maps a name to a float, an array, or None (a result that does not
-    exist); ``error`` maps the same names to the estimated relative error (0 where
-    both discretizations agree that a result does not exist, inf where only one finds
-    it). ``converged`` says whether every error is within ``tolerance``.
+    ``natural_frequencies`` [Hz], ``divergence``, ``flutter``: None when not asked for;
+    ``unknowns``: degrees of freedom; ``system``: the reduced matrices they come from.
     """
 
-    values: dict
-    error: dict
-    discretization: Discretization
-    tolerance: float
-    converged: bool
+    natural_frequencies: Optional[np.ndarray] = None
+    divergence: Optional[Divergence] = None
+    flutter: Optional[FlutterPoint] = None
     unknowns: int
-    state: object = None  # what the computation of the returned values passed on (e.g. its flutter point)
+    system: Optional[FlutterSystem] = None
 
-    @property
-    def worst(self):
-        """The largest estimated relative error of any quantity."""
-        return max((float(np.max(e, initial=0.0)) for e in self.error.values()), default=0.0)
+    def numbers(self):
+        """Error-estimate field (:class:`wingaero.results.ErrorEstimate`) -> the value it estimates."""
+        out = {}
+        if self.natural_frequencies is not None:
+            out["natural_frequencies"] = self.natural_frequencies
+        if self.divergence is not None:
+            out.update(divergence_speed=self.divergence.speed, divergence_dynamic_pressure=self.divergence.dynamic_pressure)
+        if self.flutter is not None:
+            f = self.flutter
+            out.update(flutter_speed=f.speed, flutter_frequency=f.frequency, flutter_reduced_frequency=f.reduced_frequency,
+                       flutter_mode=f.mode)
+        return out
 
 
 def relative_change(a, b):
@@ -71,75 +77,75 @@ def relative_change(a, b):
     return float(out[0]) if scalar else out
 
 
-#: results not compared between discretizations: the p-k point is a consistency check of the k-method
-#: one on the same matrices; that it is found (or not) says nothing about the discretization
-UNCHECKED = ("flutter_speed_pk_m_s",)
-
-
-def _changes(coarse, fine):
-    return {k: relative_change(coarse[k], fine[k]) for k in fine if k not in UNCHECKED}
+def _certified(level, error, disc, tolerance, converged):
+    return CertifiedAnalysis(natural_frequencies=level.natural_frequencies, divergence=level.divergence,
+                             flutter=level.flutter, error=ErrorEstimate(**error), discretization=disc,
+                             unknowns=level.unknowns, tolerance=tolerance, converged=converged, system=level.system)
 
 
 def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=False, max_terms=MAX_TERMS):
-    """Values of ``compute(discretization, state) -> (dict, unknowns, state)`` with their error estimates.
+    """The :class:`Level` of ``compute(discretization, coarser)`` certified by its error estimates.
 
-    ``state`` is what a computation may pass to the next, finer one (None for the
-    first), e.g. a flutter point to start from. ``fixed``: the values of
+    ``coarser`` is the previous, coarser discretization's :class:`Level` (None for the
+    first), e.g. for its flutter point to start from. ``fixed``: the results of
     ``discretization`` itself, their error estimated against ``STEP`` more terms.
     Otherwise: refine from ``discretization`` (default ``START_TERMS`` terms, element
     layout) in steps of ``STEP`` terms until two successive results agree within
     ``tolerance``, and return the finer; if ``max_terms`` is reached first, the finest
     with ``converged = False``.
+
+    Returns
+    -------
+    wingaero.results.CertifiedAnalysis
     """
     disc = discretization or Discretization(START_TERMS)
-    values, unknowns, state = compute(disc, None)
+    level = compute(disc, None)
     while True:
         # at the most terms allowed, the fixed discretization is compared with STEP fewer instead
         finer = disc.with_terms(disc.terms + STEP if disc.terms + STEP <= 40 else disc.terms - STEP)
-        finer_values, finer_unknowns, finer_state = compute(finer, state)
-        error = _changes(values, finer_values)
+        finer_level = compute(finer, level)
+        coarse, fine = level.numbers(), finer_level.numbers()
+        error = {k: relative_change(coarse[k], fine[k]) for k in fine}
         ok = all(np.all(np.asarray(e) <= tolerance) for e in error.values())
         if fixed:
-            return Certified(values, error, disc, tolerance, ok, unknowns, state)
+            return _certified(level, error, disc, tolerance, ok)
         if ok or finer.terms + STEP > max_terms:
-            return Certified(finer_values, error, finer, tolerance, ok, finer_unknowns, finer_state)
-        disc, values, unknowns, state = finer, finer_values, finer_unknowns, finer_state
+            return _certified(finer_level, error, finer, tolerance, ok)
+        disc, level = finer, finer_level
 
 
 def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, near=None):
-    """Natural frequencies, divergence and flutter of one wing at one discretization.
+    """Natural frequencies, divergence and flutter of one wing at one discretization (a :class:`Level`).
 
-    Returns the dict of results (SI, free-stream speeds; None where a result does not
-    exist below ``max_speed``), the number of unknowns, and (system, flutter point). A
-    divergence root above ``max_speed`` is reported as none, like flutter. ``near``: the
-    (system, flutter point) of a nearby discretization, whose point is refined locally
-    instead of searched for.
+    Speeds are free-stream speeds [m/s]; a divergence root or flutter onset above
+    ``max_speed`` is reported as none. ``near``: a nearby discretization's
+    :class:`Level`, whose flutter point is refined locally instead of searched for.
     """
     system = FlutterSystem(wing, flow, discretization)
     out = {}
     if "frequencies" in quantities:
-        out["natural_frequencies_hz"] = system.omega_vacuum[:count] / (2 * np.pi)
+        out["natural_frequencies"] = system.omega_vacuum[:count] / (2 * np.pi)
     if "divergence" in quantities:
         q = divergence_pressure(system.model, flow) if flow.density > 0 else None
         speed = divergence_speed(q, flow.density, wing.sweep_rad)
-        out["divergence_speed_m_s"] = speed if speed is not None and speed <= max_speed else None
-        out["divergence_dynamic_pressure_pa"] = q if out["divergence_speed_m_s"] is not None else None
-    r = None
+        below = speed is not None and speed <= max_speed
+        out["divergence"] = (Divergence(max_speed=max_speed, speed=speed, dynamic_pressure=q) if below
+                             else Divergence(max_speed=max_speed))
     if "flutter" in quantities:
-        if near is not None and near[1].speed is not None:
-            r = system.flutter_near(near[1], max_speed)
-        if r is None:
-            r = system.flutter(max_speed, pk_check=False)
-        out.update(flutter_speed_m_s=r.speed, flutter_frequency_hz=r.frequency,
-                   flutter_reduced_frequency=r.reduced_frequency, flutter_mode=r.mode)
-    return out, system.model.ndof, (system, r)
+        point = None
+        if near is not None and near.flutter.found:
+            point = system.flutter_near(near.flutter, max_speed)
+        out["flutter"] = point if point is not None else system.flutter(max_speed, pk_check=False)
+    return Level(**out, unknowns=system.model.ndof, system=system)
 
 
-def _pk_speed(system, point):
-    """The p-k flutter speed found from ``point`` on the same matrices (a consistency check), or None."""
-    if point.speed is None:
-        return None
-    return system.pk_flutter(point.speed, point.angular_frequency, system.neutral_shape(point))[0]
+def _with_pk_check(result):
+    """``result`` with the p-k flutter speed and frequency found from its flutter point on the same matrices."""
+    point, system = result.flutter, result.system
+    if not point.found:
+        return result
+    speed, omega = system.pk_flutter(point.speed, point.angular_frequency, system.neutral_shape(point))
+    return replace(result, flutter=replace(point, pk_speed=speed, pk_angular_frequency=omega))
 
 
 def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, discretization=None,
@@ -148,28 +154,53 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
 
     A divergence root that still moves by more than the tolerance at the finest
     discretization is not a result: it is reported as none (with a warning when
-    ``warn``); with ``fixed`` terms it is reported with its estimated error. Such roots are the discrete trace of eigenvalues that accumulate at
-    infinite pressure (book, "Fig. 2"); a real divergence converges like every other root.
+    ``warn``); with ``fixed`` terms it is reported with its estimated error. Such roots are the discrete
+    trace of eigenvalues that accumulate at infinite pressure (book, "Fig. 2"); a real divergence
+    converges like every other root.
+
+    Parameters
+    ----------
+    wing : wingaero.wing.Wing
+    flow : wingaero.aerodynamics.Flow
+    max_speed : float
+        Flutter and divergence search limit [m/s].
+    quantities : tuple of str
+        Any of :data:`QUANTITIES`.
+    count : int
+        Natural frequencies reported.
+    discretization : wingaero.galerkin.Discretization, optional
+        Where the refinement starts (``START_TERMS`` terms, the element layout, by default).
+    tolerance : float
+        Relative agreement asked of two successive discretizations.
+    fixed : bool
+        Report ``discretization`` itself, its error estimated against ``STEP`` more terms.
+    pk_check : bool
+        Find the flutter point by p-k too (``FlutterPoint.pk_speed``).
+    warn : bool
+        Warn when the tolerance is not reached or a divergence root is dropped.
+
+    Returns
+    -------
+    wingaero.results.CertifiedAnalysis
     """
     def compute(disc, near):
         return analysis(wing, flow, disc, max_speed, quantities, count, near)
 
     result = certify(compute, discretization, tolerance, fixed)
     if pk_check and "flutter" in quantities:  # once, on the discretization reported
-        result = replace(result, values={**result.values, "flutter_speed_pk_m_s": _pk_speed(*result.state)})
+        result = _with_pk_check(result)
     messages = []
     if not result.converged:
-        worst = max(result.error, key=lambda k: float(np.max(result.error[k], initial=0.0)))
+        worst = max(result.error.present(), key=lambda ne: float(np.max(ne[1], initial=0.0)))[0]
         messages.append(f"solution.tolerance: not reached at {result.discretization.terms} terms "
-                        f"(estimated relative error {result.worst:.1e} of {worst}, asked {tolerance:.0e})")
-    if not fixed and "divergence" in quantities and result.error["divergence_speed_m_s"] > tolerance:
-        v = result.values["divergence_speed_m_s"]
+                        f"(estimated relative error {result.worst:.1e} of {ERROR_KEYS[worst]}, asked {tolerance:.0e})")
+    if not fixed and "divergence" in quantities and result.error.divergence_speed > tolerance:
+        v = result.divergence.speed
         if v is not None:
             messages.append(f"divergence: the root at {v:.4g} m/s moves with the discretization (estimated "
-                            f"relative error {result.error['divergence_speed_m_s']:.1e}); reported as none")
-        values = {**result.values, "divergence_speed_m_s": None, "divergence_dynamic_pressure_pa": None}
-        error = {**result.error, "divergence_speed_m_s": np.inf, "divergence_dynamic_pressure_pa": np.inf}
-        result = replace(result, values=values, error=error)
+                            f"relative error {result.error.divergence_speed:.1e}); reported as none")
+        result = replace(result, divergence=Divergence(max_speed=max_speed),
+                         error=replace(result.error, divergence_speed=np.inf, divergence_dynamic_pressure=np.inf))
     if warn:
         for m in messages:
             warnings.warn(m, RuntimeWarning, stacklevel=2)
@@ -196,18 +227,18 @@ def matched_point(wing, flow, max_speed, speed_of_sound, kind, result=None, coun
     max_speed : float  search limit [m/s]
     speed_of_sound : float  a [m/s]
     kind : "flutter" | "divergence"
-    result : Certified, optional  the incompressible :func:`certified_analysis` to start from
+    result : CertifiedAnalysis, optional  the incompressible :func:`certified_analysis` to start from
     count, discretization, tolerance, fixed : as for :func:`certified_analysis`
 
     Returns
     -------
-    Certified  at the matched point: every quantity for flutter, the divergence alone for divergence
+    wingaero.results.CertifiedAnalysis  at the matched point: every quantity for flutter, the divergence alone for
+    divergence
 
     Raises
     ------
     ValueError  naming ``flow.compressibility`` when M_n reaches 1 or the iteration does not settle
     """
-    key = f"{kind}_speed_m_s"
     quantities = QUANTITIES if kind == "flutter" else ("divergence",)
 
     def compute(mach):
@@ -216,7 +247,7 @@ def matched_point(wing, flow, max_speed, speed_of_sound, kind, result=None, coun
     result = compute(0.0) if result is None else result
     cos = np.cos(wing.sweep_rad)
     for _ in range(MATCH_ITERATIONS):
-        v = result.values[key]
+        v = getattr(result, kind).speed
         if v is None:
             return result
         mach = float(v * cos / speed_of_sound)
@@ -224,7 +255,7 @@ def matched_point(wing, flow, max_speed, speed_of_sound, kind, result=None, coun
             raise ValueError(f"flow.compressibility: the {kind} point reaches normal Mach {mach:.3g} >= 1, "
                              f"where the Prandtl-Glauert correction does not hold")
         following = compute(mach)
-        w = following.values[key]
+        w = getattr(following, kind).speed
         if w is None or abs(w - v) <= tolerance * v:
             return following
         result = following
@@ -232,12 +263,26 @@ def matched_point(wing, flow, max_speed, speed_of_sound, kind, result=None, coun
                      f"steps (last {v:.6g} m/s)")
 
 
+@dataclass(frozen=True)
+class CertifiedRoots:
+    """p-k roots along a speed grid, certified like :func:`certify`.
+
+    ``roots``: p (speed, branch) [1/s], Im p the branch's circular frequency; ``system``: the finer
+    discretization's matrices they are those of; ``error``: the largest change of any root between the
+    last two discretizations over the lowest in-vacuo circular frequency [-]; ``converged``: within the tolerance.
+    """
+
+    system: FlutterSystem
+    roots: np.ndarray
+    error: float
+    converged: bool
+
+
 def certified_pk_sweep(wing, flow, speeds, tolerance=DEFAULT_TOLERANCE, branches=4):
-    """p-k roots (speed, branch) of the lowest ``branches`` along ``speeds``, refined like :func:`certify`.
+    """p-k roots of the lowest ``branches`` along ``speeds`` [m/s], refined like :func:`certify` (:class:`CertifiedRoots`).
 
     The damping crosses zero, so the error is measured absolutely: the largest change
     of any root between two discretizations, over the lowest in-vacuo frequency.
-    Returns the finer system, its roots, the error estimate and whether it met ``tolerance``.
     """
     # the in-vacuo frequencies of the branches converge first and cost one eigen-solve a level:
     # the sweeps start where they are certified, rather than repeating every level below
@@ -250,5 +295,5 @@ def certified_pk_sweep(wing, flow, speeds, tolerance=DEFAULT_TOLERANCE, branches
         q = finer.pk_sweep(speeds, branches)
         error = float(np.max(np.abs(q - p)) / finer.omega_vacuum[0])
         if error <= tolerance or terms + 2 * STEP > MAX_TERMS:
-            return finer, q, error, error <= tolerance
+            return CertifiedRoots(finer, q, error, error <= tolerance)
         terms, p = terms + STEP, q

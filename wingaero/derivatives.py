@@ -62,8 +62,8 @@ def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_spee
     limit = case.max_speed if max_speed is None else max_speed
     r = result or certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False,
                                      warn=False)
-    system, point = r.state
-    if point is None or point.speed is None:
+    system, point = r.system, r.flutter
+    if not point.found:
         return None
     mu0 = 1 / point.angular_frequency**2
     kf, wf, vf = point.reduced_frequency, point.angular_frequency, point.speed
@@ -115,14 +115,14 @@ def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_spee
 def _central_difference(data, key, configuration, p0, tolerance, limit, relative_step=1e-4):
     """Central difference of the certified flutter point: the derivative when the trial functions move."""
     h = relative_step * max(abs(p0), 1.0)
-    values = []
+    points = []
     for s in (1, -1):
         case, wing = _wing(assign(data, key, p0 + s * h), configuration)
-        r = certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False, warn=False)
-        values.append(r.values)
-    if any(v["flutter_speed_m_s"] is None for v in values):
+        points.append(certified_analysis(wing, case.flow, limit, ("flutter",), tolerance=tolerance, pk_check=False,
+                                         warn=False).flutter)
+    if not all(p.found for p in points):
         return {"flutter_speed": np.nan, "flutter_frequency": np.nan, "method": "central difference"}
-    return {"flutter_speed": (values[0]["flutter_speed_m_s"] - values[1]["flutter_speed_m_s"]) / (2 * h),
-            "flutter_frequency": (values[0]["flutter_frequency_hz"] - values[1]["flutter_frequency_hz"]) / (2 * h),
+    return {"flutter_speed": (points[0].speed - points[1].speed) / (2 * h),
+            "flutter_frequency": (points[0].frequency - points[1].frequency) / (2 * h),
             "method": "central difference"}
 

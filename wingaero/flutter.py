@@ -17,8 +17,7 @@ with A(k) from :class:`wingaero.aerodynamics.StripTheory`.
 Branches are followed by eigenvector correlation (MAC) and numbered by their
 in-vacuo frequency, starting at 1.
 """
-from dataclasses import dataclass
-from typing import Optional
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -27,6 +26,7 @@ import xarray as xr
 
 from .aerodynamics import Flow, StripTheory
 from .galerkin import Discretization, GalerkinModel
+from .results import FlutterPoint
 
 
 def mac(X, Y):
@@ -52,13 +52,61 @@ def _assign(corr):
     return cols[np.argsort(rows)]
 
 
-def _crossings(g, V, max_speed):
-    """(lowest grid speed, branch, j, kind) of what the flutter search refines on a tracked k-grid below ``max_speed``.
+@dataclass(frozen=True)
+class KGrid:
+    """Tracked k-method branches on a decreasing grid of reduced frequencies (:meth:`FlutterSystem.k_sweep`).
 
-    ``g``, ``V``: (grid point, branch). Every sign change of g between k[j] and k[j + 1]
-    ("root"), and every interior maximum of g at k[j] just below zero, above -0.05 ("hump": g
-    may be positive somewhere between k[j + 1] and k[j - 1]); branch by branch, in grid order.
+    ``k`` (point,); ``omega`` [rad/s], ``g`` [-] and ``speed`` V [m/s] (point, branch); ``shapes``
+    (point, unknown, branch): each branch's eigenvector, branches numbered by in-vacuo frequency from 0.
     """
+
+    k: np.ndarray
+    omega: np.ndarray
+    g: np.ndarray
+    speed: np.ndarray
+    shapes: np.ndarray
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where the flutter search refines a branch of a :class:`KGrid`.
+
+    ``kind`` "root": g changes sign between ``bracket`` = (k[j + 1], k[j]). "hump": g has an interior
+    maximum just below zero at k[j], so it may be positive somewhere in ``bracket`` = (k[j + 1], k[j - 1]).
+    ``speed``: the lowest grid speed of the bracket [m/s]; ``branch``: 0-based; ``shape``: the branch's
+    eigenvector at k[j], which the refinement follows.
+    """
+
+    speed: float
+    branch: int
+    kind: str
+    bracket: tuple
+    shape: np.ndarray
+
+
+@dataclass(frozen=True)
+class Root:
+    """A neutral point g = 0 of one branch refined in a bracket: reduced frequency ``k``, circular frequency
+    ``omega`` [rad/s] and eigenvector ``shape``, or ``k`` None when the branch has none there; ``evaluations``:
+    eigenproblems (whole or followed) spent."""
+
+    k: object
+    omega: object
+    shape: object
+    evaluations: int
+
+    @property
+    def found(self):
+        return self.k is not None
+
+
+def crossings(grid, max_speed):
+    """The :class:`Crossing` s of ``grid`` below ``max_speed``, branch by branch, in grid order.
+
+    Every sign change of g between k[j] and k[j + 1] is a root; every interior maximum of g at
+    k[j] just below zero, above -0.05, that is not a root is a hump.
+    """
+    g, V, k = grid.g, grid.speed, grid.k
     g0, g1, V0, V1 = g[:-1], g[1:], V[:-1], V[1:]
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(g0) & np.isfinite(g1) & np.isfinite(V0) & np.isfinite(V1) & (np.minimum(V0, V1) <= max_speed)
@@ -67,7 +115,9 @@ def _crossings(g, V, max_speed):
         hump = ok & ~root & np.isfinite(before) & (before < g0) & (g0 > g1) & (g0 > -0.05)
         v_before = np.vstack([np.full((1, g.shape[1]), np.nan), V[:-2]])
         speed = np.where(root, np.minimum(V0, V1), np.where(V1 < v_before, V1, v_before))
-    return [(speed[j, m], m, j, "root" if root[j, m] else "hump") for m, j in zip(*np.nonzero((root | hump).T))]
+    return [Crossing(speed[j, m], m, "root", (k[j + 1], k[j]), grid.shapes[j][:, m]) if root[j, m]
+            else Crossing(speed[j, m], m, "hump", (k[j + 1], k[j - 1]), grid.shapes[j][:, m])
+            for m, j in zip(*np.nonzero((root | hump).T))]
 
 
 #: a followed eigenpair (:func:`follow`) stands for a branch only while its shape matches the branch's
@@ -116,24 +166,6 @@ def _best_match(C, ref, last=None):
     return pair
 
 
-@dataclass(frozen=True)
-class FlutterPoint:
-    """A flutter result. ``speed`` is None when no branch goes unstable below ``max_speed``."""
-
-    speed: Optional[float]          # free-stream V_F [m/s]
-    angular_frequency: Optional[float]  # omega_F [rad/s]
-    reduced_frequency: Optional[float]  # k_F = omega_F b / (V_F cos Lambda)
-    mode: Optional[int]             # 1-based branch index, by in-vacuo frequency
-    max_speed: float                # search limit [m/s]
-    pk_speed: Optional[float] = None    # the same point found by p-k [m/s]
-    pk_angular_frequency: Optional[float] = None
-    evaluations: int = 0            # eigen-solves spent by the k-method search
-
-    @property
-    def frequency(self):
-        return None if self.angular_frequency is None else self.angular_frequency / (2 * np.pi)
-
-
 class FlutterSystem:
     """Reduced structural and aerodynamic matrices of one wing in one flow."""
 
@@ -167,7 +199,7 @@ class FlutterSystem:
         return omega, mu.imag / mu.real
 
     def k_sweep(self, k, min_mac=0.9, max_points=400):
-        """Tracked k-method branches on a decreasing grid of k: k, omega, g, V and shapes.
+        """Tracked k-method branches on a decreasing grid of k (a :class:`KGrid`).
 
         Where a branch's shape changes between neighbouring grid points by more than
         ``min_mac`` allows (a frequency veering or crossing), the grid is bisected
@@ -203,7 +235,7 @@ class FlutterSystem:
         mu_b = np.take_along_axis(mu, sel, axis=1)
         omega, g = self._k_branch(mu_b)
         V = omega * self.b / (k[:, None] * self.cos)
-        return k, omega, g, V, shapes
+        return KGrid(k, omega, g, V, shapes)
 
     def _branch(self, ref, last=None, follow=True):
         """g(k) on the branch resembling ``ref``: a function returning omega, g, shape and mu at k. With
@@ -236,11 +268,11 @@ class FlutterSystem:
             k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
             omega, _, vec, mu = on_branch(k)
             if not follow or self._neutral_here(k, ref, mu):
-                return k, omega, vec, len(seen) + 1 + follow
+                return Root(k, omega, vec, len(seen) + 1 + follow)
         elif not follow:  # the branch was lost between the grid points
-            return None, None, None, len(seen)
-        k, omega, vec, n = self._k_root(k_lo, k_hi, ref, follow=False)
-        return k, omega, vec, n + len(seen) + 1
+            return Root(None, None, None, len(seen))
+        root = self._k_root(k_lo, k_hi, ref, follow=False)
+        return replace(root, evaluations=root.evaluations + len(seen) + 1)
 
     def k_grid(self, max_speed, points=24):
         """Reduced frequencies covering speeds from ~max_speed/60 to max_speed for every tracked branch."""
@@ -248,12 +280,6 @@ class FlutterSystem:
         k_min = 0.4 * w[0] * self.b / (max_speed * self.cos)
         k_max = 60 * w[-1] * self.b / (max_speed * self.cos)
         return np.geomspace(k_max, k_min, points)
-
-    def _candidates(self, k, g, V, shapes, max_speed):
-        """Where the global search looks on a tracked k-grid (:func:`_crossings`), with each bracket's shape."""
-        return [(v, m, k[j + 1], k[j], shapes[j][:, m]) if kind == "root"
-                else (v, m, None, (k[j + 1], k[j - 1]), shapes[j][:, m])
-                for v, m, j, kind in _crossings(g, V, max_speed)]
 
     def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
@@ -266,32 +292,34 @@ class FlutterSystem:
         only between two grid points is caught. ``branch`` (1-based): the onset of that branch alone.
         """
         if self.flow.density == 0:
-            return FlutterPoint(None, None, None, None, max_speed)
-        k, omega, g, V, shapes = self.k_sweep(self.k_grid(max_speed, points))
-        candidates = [c for c in self._candidates(k, g, V, shapes, max_speed) if branch is None or c[1] == branch - 1]
-        evaluations = k.size
+            return FlutterPoint(max_speed=max_speed)
+        grid = self.k_sweep(self.k_grid(max_speed, points))
+        candidates = [c for c in crossings(grid, max_speed) if branch is None or c.branch == branch - 1]
+        evaluations = grid.k.size
         best = None
-        for v_low, m, k_lo, k_hi, ref in sorted(candidates, key=lambda c: c[0]):
-            if best is not None and v_low > best[0]:
+        for c in sorted(candidates, key=lambda c: c.speed):
+            if best is not None and c.speed > best.speed:
                 break
-            if k_lo is None:  # a hump: is g positive anywhere between the grid points?
-                k_lo, n = self._hump(*k_hi, ref)
+            k_lo, k_hi = c.bracket
+            if c.kind == "hump":  # is g positive anywhere between the grid points?
+                k_lo, n = self._hump(k_lo, k_hi, c.shape)
                 evaluations += n
                 if k_lo is None:
                     continue
-                k_hi = k_hi[1]
-            kf, wf, vec, n = self._k_root(k_lo, k_hi, ref)
-            evaluations += n
-            if kf is None:
+            root = self._k_root(k_lo, k_hi, c.shape)
+            evaluations += root.evaluations
+            if not root.found:
                 continue
-            vf = wf * self.b / (kf * self.cos)
-            if vf <= max_speed and (best is None or vf < best[0]):
-                best = (vf, wf, kf, m, vec)
+            vf = root.omega * self.b / (root.k * self.cos)
+            if vf <= max_speed and (best is None or vf < best.speed):
+                best, shape = FlutterPoint(max_speed=max_speed, speed=float(vf), angular_frequency=float(root.omega),
+                                           reduced_frequency=float(root.k), mode=int(c.branch + 1)), root.shape
         if best is None:
-            return FlutterPoint(None, None, None, None, max_speed, evaluations=evaluations)
-        vf, wf, kf, m, vec = best
-        pk = self.pk_flutter(vf, wf, vec) if pk_check else (None, None)
-        return FlutterPoint(float(vf), float(wf), float(kf), int(m + 1), max_speed, pk[0], pk[1], evaluations)
+            return FlutterPoint(max_speed=max_speed, evaluations=evaluations)
+        if pk_check:
+            pk_speed, pk_omega = self.pk_flutter(best.speed, best.angular_frequency, shape)
+            best = replace(best, pk_speed=pk_speed, pk_angular_frequency=pk_omega)
+        return replace(best, evaluations=evaluations)
 
     def neutral_shape(self, point):
         """Shape of the k-method eigenvalue closest to the neutral one, 1 / omega^2, at ``point``'s k."""
@@ -338,16 +366,18 @@ class FlutterSystem:
             return self.flutter_near(guess, max_speed, follow=False)
         if not ok:
             for width in (1e-3, 1e-2, 5e-2):
-                kf, wf, _, n = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, follow=False)
-                evaluations[0] += n
-                if kf is not None:
+                root = self._k_root(k0 * (1 - width), k0 * (1 + width), ref, follow=False)
+                evaluations[0] += root.evaluations
+                if root.found:
+                    kf, wf = root.k, root.omega
                     break
             else:
                 return None
         vf = wf * self.b / (kf * self.cos)
         if not np.isfinite(vf) or vf > max_speed:
             return None
-        return FlutterPoint(float(vf), float(wf), float(kf), guess.mode, max_speed, evaluations=evaluations[0])
+        return FlutterPoint(max_speed=max_speed, speed=float(vf), angular_frequency=float(wf), reduced_frequency=float(kf),
+                            mode=guess.mode, evaluations=evaluations[0])
 
     def _hump(self, k_lo, k_hi, ref):
         """Maximise g between two grid points; return the k where it is positive, if any."""

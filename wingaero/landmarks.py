@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .convergence import certify
+from .convergence import Level, certify
 from .flutter import FlutterSystem
 from .paper import LAMBDA_MAX
 
@@ -92,26 +92,33 @@ def _flutter(case, wing, branch=None):
     """Certified lambda_F (nan: none below the limit), critical branch (0: none) and error of one wing."""
     if branch is None:
         r = case.analysis(wing, ("flutter",))
-        v, mode = r.values["flutter_speed_m_s"], r.values["flutter_mode"]
-        error = max(float(r.error[k]) for k in ("flutter_speed_m_s", "flutter_mode"))
+        v, mode = r.flutter.speed, r.flutter.mode
+        error = r.error.largest("flutter_speed", "flutter_mode")
     else:  # the onset of one branch, whether or not it is the critical one
         def compute(disc, near):
             point = FlutterSystem(wing, case.flow, disc).flutter(case.max_speed, pk_check=False, branch=branch)
-            return {"speed": point.speed}, 0, None
+            return _Onset(flutter=point, unknowns=0)
 
         r = certify(compute, tolerance=case.tolerance)
-        v, mode, error = r.values["speed"], branch, float(r.error["speed"])
+        v, mode, error = r.flutter.speed, branch, float(r.error.flutter_speed)
     scale = case.semichord * case.omega_h
     return (np.nan, 0, error) if v is None else (v / scale, int(mode), error)
+
+
+class _Onset(Level):
+    """One branch's flutter onset on one discretization: certified by its speed alone."""
+
+    def numbers(self):
+        return {"flutter_speed": self.flutter.speed}
 
 
 def _divergence_free(case, sweep):
     free, worst = 0, 0.0
     for phi in GRIDS["divergence"]:
         r = case.analysis(case.wing(phi, sweep), ("divergence",))
-        free += r.values["divergence_speed_m_s"] is None
-        if r.values["divergence_speed_m_s"] is not None:
-            worst = max(worst, float(r.error["divergence_speed_m_s"]))
+        free += not r.divergence.found
+        if r.divergence.found:
+            worst = max(worst, float(r.error.divergence_speed))
     return free, worst
 
 

@@ -138,4 +138,4 @@ def certified_mode_labels(wing, count=3, tolerance=DEFAULT_TOLERANCE):
     list of str
     """
     r = certified_analysis(wing, Flow(), 1.0, ("frequencies",), count, tolerance=tolerance, warn=False)
-    return system_labels(r.state[0], count)
+    return system_labels(r.system, count)

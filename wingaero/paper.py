@@ -113,7 +113,7 @@ class PaperCase:
         ``tolerance``; computed once.
         """
         r = certified_analysis(self.wing(0.0), self.flow, 1.0, ("frequencies",), 1, tolerance=self.tolerance)
-        return float(2 * np.pi * r.values["natural_frequencies_hz"][0])
+        return float(2 * np.pi * r.natural_frequencies[0])
 
     @property
     def max_speed(self):

@@ -16,7 +16,8 @@ import sys
 import numpy as np
 import xarray as xr
 
-from .cases import CaseError, analyze, assign, output_folder, parse_case, read_case_data
+from .analysis import analyze
+from .cases import CaseError, assign, output_folder, parse_case, read_case_data
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
@@ -100,7 +101,7 @@ def _point(args):
     flutter point's derivatives with respect to them (:func:`wingaero.derivatives.flutter_derivatives`)."""
     data, frequencies, keys = args
     case = parse_case(data)
-    out = analyze(case, frequencies)
+    out = analyze(case, frequencies).to_json()  # what `wingaero analyze --json` prints: light to send between processes
     if keys:
         names = [n for n, _ in case.configurations] or [None]
         out["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}

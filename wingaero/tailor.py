@@ -23,7 +23,8 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from .cases import CaseError, analyze, assign, output_folder, parse_case, read_case_data
+from .analysis import analyze
+from .cases import CaseError, assign, output_folder, parse_case, read_case_data
 from .convergence import DEFAULT_TOLERANCE, certified_analysis
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
@@ -58,18 +59,15 @@ def with_design(data, keys, x):
 
 
 def evaluate(data, keys, x):
-    """analyze at design ``x``: (robust margin, critical configuration, {name: results})."""
-    case = parse_case(with_design(data, keys, x))
-    res = analyze(case, 3)
-    per = res.get("configurations") or {"case": {k: v for k, v in res.items() if k != "title"}}
-    limit = case.max_speed
-    own = {n: min(r["flutter_speed_m_s"] or limit, r["divergence_speed_m_s"] or limit) for n, r in per.items()}
+    """analyze at design ``x``: (robust margin [m/s], critical configuration, {name: WingAnalysis})."""
+    per = analyze(parse_case(with_design(data, keys, x)), 3).per_configuration()
+    own = {n: w.margin() for n, w in per.items()}
     critical = min(own, key=own.get)
     return own[critical], critical, per
 
 
 def _speeds(data, keys, x, quantities=("divergence", "flutter")):
-    """Certified divergence and flutter of every configuration at design ``x``: {name: Certified}."""
+    """Certified divergence and flutter of every configuration at design ``x``: {name: CertifiedAnalysis}."""
     case = parse_case(with_design(data, keys, x))
     wings = list(case.configurations) or [(None, case.wing)]
     return case, {name: certified_analysis(wing, case.flow, case.max_speed, quantities,
@@ -85,7 +83,7 @@ def _constraints(data, keys, x, step):
     values, gradients = [], []
     sides = {}
     for name, r in results.items():
-        v, vd = r.values["flutter_speed_m_s"], r.values["divergence_speed_m_s"]
+        v, vd = r.flutter.speed, r.divergence.speed
         d = flutter_derivatives(point, keys, name, case.tolerance, result=r) if v is not None else None
         values.append(limit if v is None else v)
         gradients.append([0.0 if d is None else d[k]["flutter_speed"] for k in keys])
@@ -98,7 +96,7 @@ def _constraints(data, keys, x, step):
                         xs = np.array(x, float)
                         xs[i] += s * step[i]
                         sides[i, s] = _speeds(data, keys, xs, ("divergence",))[1]
-                ends = [sides[i, s][name].values["divergence_speed_m_s"] or limit for s in (1, -1)]
+                ends = [sides[i, s][name].divergence.speed or limit for s in (1, -1)]
                 grad[i] = (ends[0] - ends[1]) / (2 * step[i])
         gradients.append(grad)
     return np.array(values), np.array(gradients)
@@ -153,8 +151,8 @@ def _design_point(data):
     """Certified V_F, V_D and critical branch of every configuration of one design (for the process pool)."""
     case, results = _speeds(data, [], [])
     return {"case" if name is None else name: {
-        "flutter_speed": r.values["flutter_speed_m_s"], "divergence_speed": r.values["divergence_speed_m_s"],
-        "flutter_mode": r.values["flutter_mode"] or 0, "error": r.worst, "limit": case.max_speed}
+        "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
+        "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
         for name, r in results.items()}
 
 
@@ -249,9 +247,8 @@ def tailor(data, designs, engine=None, points=None):
     (margin, critical, per), x = min((s for s in scored if s[0][0] >= top - TIE * abs(top)), key=lambda s: tuple(s[1]))
     result = {"design": {k: float(v) for k, v in zip(keys, x)}, "margin_m_s": float(margin),
               "critical_configuration": critical,
-              "configurations": {name: {"flutter_speed_m_s": r["flutter_speed_m_s"],
-                                        "divergence_speed_m_s": r["divergence_speed_m_s"],
-                                        "flutter_mode": r["flutter_mode"]} for name, r in per.items()},
+              "configurations": {name: {"flutter_speed_m_s": w.flutter.speed, "divergence_speed_m_s": w.divergence.speed,
+                                        "flutter_mode": w.flutter.mode} for name, w in per.items()},
               "grid_margin_m_s": float(robust[best])}
     ds.attrs.update(tailored_design=json.dumps(result["design"]), tailored_margin_m_s=result["margin_m_s"])
     return result, ds

@@ -5,7 +5,7 @@ in the continuous ones. The clean-wing landmarks do not depend on the stores' ra
 gyration nor on the reading of their offset, so they are computed once for each value of
 the other five; every grid point is a certified computation (:mod:`wingaero.landmarks`).
 """
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 import itertools
 
 import numpy as np
@@ -29,27 +29,39 @@ def _field(name):
     return lambda case, v: replace(case, **{name: v})
 
 
-#: name -> (values of the full grid, values of the fast grid, units, long_name, how it sets the case, why this range)
+@dataclass(frozen=True)
+class Unknown:
+    """One unknown of the paper wing: the values searched, what they mean and why that range."""
+
+    grid: tuple       # values of the full grid
+    fast_grid: tuple  # values of the fast grid
+    units: str
+    long_name: str
+    apply: object     # (PaperCase, value) -> the PaperCase with that value
+    why: str          # why this range
+
+
+#: name -> :class:`Unknown`
 UNKNOWNS = {
-    "aspect_ratio": ((3.5, 4.0, 4.5, 5.0, 6.0, 8.0), (4.0, 6.0), "1", "aspect ratio 2 l / c", _aspect,
-                     "a plate-beam model needs a slender wing (3.5 and up); the paper's validation wings have "
-                     "6.67 (Goland) and 6.16 (Goland-Luke)"),
-    "thickness_ratio": ((0.02, 0.03, 0.045, 0.06), (0.03,), "1", "ply thickness over chord t / c", _thickness,
-                        "a solid graphite-epoxy plate: thinner than 2 % cannot carry stores, thicker than 6 % "
-                        "weighs more than any wing"),
-    "air_density": ((0.41, 0.74, 1.225), (1.225,), "kg m-3", "air density", _field("air_density"),
-                    "the standard atmosphere from 10 km to sea level"),
-    "store_radius_of_gyration": ((0.1, 0.25, 0.4), (0.25,), "1", "stores' pitch radius of gyration K_p / c",
-                                 _field("store_radius_of_gyration"),
-                                 "slender stores 0.8 to 3 chords long (K_p about 0.29 of the length)"),
-    "ply_angle_sense": (("clockwise", "counter-clockwise"), ("clockwise", "counter-clockwise"), "1",
-                        "sense in which the paper's ply angle turns the fibres (seen from above)",
-                        _field("ply_angle_sense"), "the text says counter-clockwise, the figures suggest clockwise"),
-    "store_offset_reading": (("aft", "ahead"), ("aft",), "1", "reading of the paper's store offset epsilon",
-                             _field("store_offset_reading"),
-                             "its definition says aft of the elastic axis, its equations couple it as ahead"),
-    "root_warping": (("restrained", "free"), ("restrained",), "1", "warping at the root", _field("warping"),
-                     "the paper restrains it, but its Fig. 3 computes both"),
+    "aspect_ratio": Unknown((3.5, 4.0, 4.5, 5.0, 6.0, 8.0), (4.0, 6.0), "1", "aspect ratio 2 l / c", _aspect,
+                            "a plate-beam model needs a slender wing (3.5 and up); the paper's validation wings have "
+                            "6.67 (Goland) and 6.16 (Goland-Luke)"),
+    "thickness_ratio": Unknown((0.02, 0.03, 0.045, 0.06), (0.03,), "1", "ply thickness over chord t / c", _thickness,
+                               "a solid graphite-epoxy plate: thinner than 2 % cannot carry stores, thicker than 6 % "
+                               "weighs more than any wing"),
+    "air_density": Unknown((0.41, 0.74, 1.225), (1.225,), "kg m-3", "air density", _field("air_density"),
+                           "the standard atmosphere from 10 km to sea level"),
+    "store_radius_of_gyration": Unknown((0.1, 0.25, 0.4), (0.25,), "1", "stores' pitch radius of gyration K_p / c",
+                                        _field("store_radius_of_gyration"),
+                                        "slender stores 0.8 to 3 chords long (K_p about 0.29 of the length)"),
+    "ply_angle_sense": Unknown(("clockwise", "counter-clockwise"), ("clockwise", "counter-clockwise"), "1",
+                               "sense in which the paper's ply angle turns the fibres (seen from above)",
+                               _field("ply_angle_sense"), "the text says counter-clockwise, the figures suggest clockwise"),
+    "store_offset_reading": Unknown(("aft", "ahead"), ("aft",), "1", "reading of the paper's store offset epsilon",
+                                    _field("store_offset_reading"),
+                                    "its definition says aft of the elastic axis, its equations couple it as ahead"),
+    "root_warping": Unknown(("restrained", "free"), ("restrained",), "1", "warping at the root", _field("warping"),
+                            "the paper restrains it, but its Fig. 3 computes both"),
 }
 CONTINUOUS = ("aspect_ratio", "thickness_ratio", "air_density", "store_radius_of_gyration")
 #: the unknowns the clean-wing landmarks depend on
@@ -63,7 +75,7 @@ def paper_case(point, base=None):
     """The paper case of ``point`` (a dict unknown -> value), the others as in ``base``."""
     case = base or load_paper_case()
     for name, value in point.items():
-        case = UNKNOWNS[name][4](case, value)
+        case = UNKNOWNS[name].apply(case, value)
     return case
 
 
@@ -119,7 +131,7 @@ def _scores(rows):
 def calibration(fast=False, engine=None):
     """The dataset ``calibration``: mismatch over the unknowns, and the landmarks at the best set."""
     base = load_paper_case()
-    grid = {name: list(u[1] if fast else u[0]) for name, u in UNKNOWNS.items()}
+    grid = {name: list(u.fast_grid if fast else u.grid) for name, u in UNKNOWNS.items()}
     names = list(UNKNOWNS)
     points = [dict(zip(names, combo)) for combo in itertools.product(*grid.values())]
     rows = _evaluate(points, base, engine, "calibration")
@@ -148,7 +160,7 @@ def calibration(fast=False, engine=None):
     sets = [f"best, {'fast' if fast else 'full'} grid", "former"]
     best_row, former_row = refined_rows[i], former_rows[0]
     set_values = {name: [refined[i][name], FORMER[name]] for name in names}
-    coords = {name: _coord(name, grid[name], UNKNOWNS[name][2], UNKNOWNS[name][3]) for name in names}
+    coords = {name: _coord(name, grid[name], UNKNOWNS[name].units, UNKNOWNS[name].long_name) for name in names}
     coords["landmark"] = _coord("landmark", landmark_names, "1", "the paper's statement (wingaero.landmarks)")
     coords["set"] = _coord("set", sets, "1", "best: the best after the local refinement of the grid's best; "
                            "former: the wing assumed before the calibration (wingaero.studies.calibration.FORMER)")
@@ -174,8 +186,8 @@ def calibration(fast=False, engine=None):
     }
     for name in names:
         kind = np.asarray(set_values[name]).dtype
-        data[f"set_{name}"] = _var(("set",), np.asarray(set_values[name], dtype=kind), UNKNOWNS[name][2],
-                                   f"{UNKNOWNS[name][3]} of the best and of the former assumption")
+        data[f"set_{name}"] = _var(("set",), np.asarray(set_values[name], dtype=kind), UNKNOWNS[name].units,
+                                   f"{UNKNOWNS[name].long_name} of the best and of the former assumption")
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({
         "calibration_landmarks": ",".join(lm.CALIBRATION), "held_out_landmarks": ",".join(lm.HELD_OUT),
@@ -190,7 +202,7 @@ def calibration(fast=False, engine=None):
     varied = ("semispan", "thickness", "air_density", "store_radius_of_gyration", "ply_angle_sense",
               "store_offset_reading", "warping")
     params = {"fixed": {k: v for k, v in asdict(base).items() if k not in varied}, "former": FORMER, "grid": grid,
-              "unknowns": {n: {"range": UNKNOWNS[n][5], "long_name": UNKNOWNS[n][3]} for n in names},
+              "unknowns": {n: {"range": UNKNOWNS[n].why, "long_name": UNKNOWNS[n].long_name} for n in names},
               "landmarks": {x.name: {"statement": x.statement, "figure": x.figure, "target": x.target,
                                      "role": x.role} for x in lm.LANDMARKS},
               "grids_deg": {k: v.tolist() for k, v in lm.GRIDS.items()}, "cap": lm.CAP, "visible": lm.VISIBLE}

@@ -5,6 +5,7 @@ from dataclasses import asdict
 import numpy as np
 
 from ..engine import Engine
+from ..results import FLUTTER_ERRORS
 
 THEORIES = ("transverse shear (R = 81)", "Kirchhoff (R -> 0)")
 
@@ -29,39 +30,31 @@ def _var(dims, values, units, long_name, **extra):
 # --- grid-point workers (top level, so that a process pool can run them) ---------------------
 # Each returns a dict of certified results and their estimated relative errors.
 
-def _error(r, *names):
-    return max(float(np.max(r.error[n], initial=0.0)) for n in names)
-
-
 def _divergence(args):
     case, phi, sweep, shear = args
     r = case.analysis(case.wing(phi, sweep, shear=shear), ("divergence",))
-    q = r.values["divergence_dynamic_pressure_pa"]
-    return {"pressure": np.nan if q is None else q, "error": _error(r, "divergence_dynamic_pressure_pa"),
+    q = r.divergence.dynamic_pressure
+    return {"pressure": np.nan if q is None else q, "error": r.error.largest("divergence_dynamic_pressure"),
             "terms": r.discretization.terms, "converged": r.converged}
 
 
 def _frequencies(args):
     case, phi, sweep, configuration, warping, count = args
     r = case.analysis(case.wing(phi, sweep, configuration, warping=warping), ("frequencies",), count)
-    return {"omega": 2 * np.pi * r.values["natural_frequencies_hz"][:count],
-            "error": _error(r, "natural_frequencies_hz"), "terms": r.discretization.terms, "converged": r.converged}
-
-
-FLUTTER_KEYS = ("flutter_speed_m_s", "flutter_frequency_hz", "flutter_reduced_frequency", "flutter_mode")
+    return {"omega": 2 * np.pi * r.natural_frequencies[:count],
+            "error": r.error.largest("natural_frequencies"), "terms": r.discretization.terms, "converged": r.converged}
 
 
 def _flutter(args):
     case, phi, sweep, configuration, shear = args
     r = case.analysis(case.wing(phi, sweep, configuration, shear=shear), ("flutter",), pk_check=True)
-    v = r.values
-    none = v["flutter_speed_m_s"] is None
-    return {"speed": np.nan if none else v["flutter_speed_m_s"],
-            "angular_frequency": np.nan if none else 2 * np.pi * v["flutter_frequency_hz"],
-            "reduced_frequency": np.nan if none else v["flutter_reduced_frequency"],
-            "mode": 0 if none else int(v["flutter_mode"]),
-            "pk_speed": np.nan if v["flutter_speed_pk_m_s"] is None else v["flutter_speed_pk_m_s"],
-            "error": _error(r, *FLUTTER_KEYS), "terms": r.discretization.terms, "converged": r.converged}
+    f = r.flutter
+    return {"speed": f.speed if f.found else np.nan,
+            "angular_frequency": 2 * np.pi * f.frequency if f.found else np.nan,
+            "reduced_frequency": f.reduced_frequency if f.found else np.nan,
+            "mode": int(f.mode) if f.found else 0,
+            "pk_speed": np.nan if f.pk_speed is None else f.pk_speed,
+            "error": r.error.largest(*FLUTTER_ERRORS), "terms": r.discretization.terms, "converged": r.converged}
 
 
 def _collect(results, key, shape, dtype=float):

@@ -136,9 +136,10 @@ def fig11_12_store_flutter(fast=False, engine=None, case=None):
 
 def _damping_curves(args):
     case, phi, configuration, speeds = args
-    system, p, error, ok = certified_pk_sweep(case.wing(phi, 0.0, configuration), case.flow, speeds, case.tolerance)
+    roots = certified_pk_sweep(case.wing(phi, 0.0, configuration), case.flow, speeds, case.tolerance)
+    system, p = roots.system, roots.roots
     # the error is relative to the wing's own lowest frequency; the dataset's unit is omega_h
-    error *= system.omega_vacuum[0] / case.omega_h
+    error = roots.error * system.omega_vacuum[0] / case.omega_h
     return {"re": p.real, "im": p.imag, "error": error, "terms": system.model.discretization.terms,
             "converged": error <= case.tolerance}
 
@@ -191,7 +192,7 @@ def sensitivity_variants(base):
                 f"semispan {s_lo:g} m (AR {2 * s_lo / base.chord:.3g})": {"semispan": s_lo},
                 f"semispan {s_hi:g} m (AR {2 * s_hi / base.chord:.3g})": {"semispan": s_hi},
                 f"air density {base.air_density / 2:g} kg/m3": {"air_density": base.air_density / 2}}
-    for k in UNKNOWNS["store_radius_of_gyration"][0]:
+    for k in UNKNOWNS["store_radius_of_gyration"].grid:
         if k != base.store_radius_of_gyration:
             variants[f"K_p {k:g} c"] = {"store_radius_of_gyration": k}
     variants.update({f"ply angle {sense}": {"ply_angle_sense": sense},

@@ -131,13 +131,12 @@ def _point(args):
     plate = replace(_DEFAULT, **changes)
     wing = plate.wing(layup)
     r = certified_analysis(wing, plate.flow(slope), plate.max_speed, count=MODES, pk_check=False, warn=False)
-    v = r.values
 
     def nan(x):
         return np.nan if x is None else float(x)
-    return {"frequency": np.asarray(v["natural_frequencies_hz"][:MODES], float),
-            "divergence": nan(v["divergence_speed_m_s"]), "flutter": nan(v["flutter_speed_m_s"]),
-            "flutter_frequency": nan(v["flutter_frequency_hz"]), "mode": int(v["flutter_mode"] or 0),
+    return {"frequency": np.asarray(r.natural_frequencies[:MODES], float),
+            "divergence": nan(r.divergence.speed), "flutter": nan(r.flutter.speed),
+            "flutter_frequency": nan(r.flutter.frequency), "mode": int(r.flutter.mode or 0),
             "coupling": bending_twist_coupling(wing), "error": r.worst, "terms": r.discretization.terms,
             "converged": r.converged}
 

@@ -12,8 +12,9 @@ from ..datasets import finalize
 from ..flutter import FlutterSystem
 from ..galerkin import Discretization, GalerkinModel, field_bases
 from ..paper import load_paper_case
+from ..results import FLUTTER_ERRORS
 from ..vibration import modes
-from .common import FLUTTER_KEYS, THEORIES, _collect, _coord, _error, _paper_parameters, _var, engine_map
+from .common import THEORIES, _collect, _coord, _paper_parameters, _var, engine_map
 
 def _check_terms(args):
     case, n, basis, shear = args
@@ -37,10 +38,9 @@ def _check_apparent_mass(args):
     case, phi, sweep, variant = args
     flow = Flow(density=case.air_density, swept_apparent_mass=variant)
     r = certified_analysis(case.wing(phi, sweep), flow, case.max_speed, ("flutter",), pk_check=False, warn=False)
-    v = r.values
-    return {"speed": v["flutter_speed_m_s"] or np.nan,
-            "angular_frequency": 2 * np.pi * v["flutter_frequency_hz"] if v["flutter_frequency_hz"] else np.nan,
-            "error": _error(r, *FLUTTER_KEYS), "terms": r.discretization.terms, "converged": r.converged}
+    f = r.flutter
+    return {"speed": f.speed or np.nan, "angular_frequency": 2 * np.pi * f.frequency if f.frequency else np.nan,
+            "error": r.error.largest(*FLUTTER_ERRORS), "terms": r.discretization.terms, "converged": r.converged}
 
 
 #: the store case of the convergence study: paper wing, phi = 20 deg, straight, both stores (mid-span store)
@@ -50,10 +50,10 @@ STORE_CHECK = {"phi": 20.0, "sweep": 0.0, "configuration": "wing and tip stores"
 def _store_convergence(args):
     case, elements, n = args
     wing = case.wing(STORE_CHECK["phi"], STORE_CHECK["sweep"], STORE_CHECK["configuration"])
-    out, unknowns, _ = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
-                             ("frequencies", "flutter"), 3)
-    return {"omega": 2 * np.pi * out["natural_frequencies_hz"], "speed": out["flutter_speed_m_s"] or np.nan,
-            "unknowns": unknowns}
+    level = analysis(wing, case.flow, Discretization(int(n), elements=elements), case.max_speed,
+                     ("frequencies", "flutter"), 3)
+    return {"omega": 2 * np.pi * level.natural_frequencies, "speed": level.flutter.speed or np.nan,
+            "unknowns": level.unknowns}
 
 
 def numerical_checks(fast=False, engine=None, case=None):

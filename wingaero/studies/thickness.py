@@ -26,7 +26,7 @@ THICKNESS = (0.02, 0.03, 0.045, 0.06, 0.08, 0.10, 0.12, 0.15, 0.20)
 FAST_THICKNESS = (0.02, 0.06, 0.12, 0.20)
 ASPECT = (3.5, 4.75, 6.0, 8.0)
 #: the air densities of the calibration's grid, tried at the visible thickness
-AIR = UNKNOWNS["air_density"][0]
+AIR = UNKNOWNS["air_density"].grid
 #: the bracket [t/c] in which the visible thickness is sought (fixed, so that the root does not depend on the grid)
 BRACKET = (0.02, 0.30)
 #: absolute tolerance of the visible thickness ratio
@@ -50,9 +50,9 @@ def _flutter_excess(case, modes=False):
     speed, freq, branch, error = [], [], [], 0.0
     for phi in lm.GRIDS["clean"]:
         s, k = (case.analysis(case.wing(phi, shear=theory), ("flutter",)) for theory in (True, False))
-        speed.append(_ratio(k.values["flutter_speed_m_s"], s.values["flutter_speed_m_s"]))
-        freq.append(_ratio(k.values["flutter_frequency_hz"], s.values["flutter_frequency_hz"]))
-        branch.append([r.values["flutter_mode"] or 0 for r in (s, k)])
+        speed.append(_ratio(k.flutter.speed, s.flutter.speed))
+        freq.append(_ratio(k.flutter.frequency, s.flutter.frequency))
+        branch.append([r.flutter.mode or 0 for r in (s, k)])
         error = max(error, s.worst, k.worst)
     out = np.array(speed), np.array(freq), error
     return out + (np.array(branch, np.int16),) if modes else out
@@ -70,9 +70,8 @@ def _grid_point(args):
     divergence = []
     for phi in lm.GRIDS["divergence"]:
         s, k = (case.analysis(case.wing(phi, shear=theory), ("divergence",)) for theory in (True, False))
-        divergence.append(_ratio(k.values["divergence_speed_m_s"], s.values["divergence_speed_m_s"]))
-        error = max(error, float(s.error["divergence_speed_m_s"]) if s.values["divergence_speed_m_s"] else 0.0,
-                    float(k.error["divergence_speed_m_s"]) if k.values["divergence_speed_m_s"] else 0.0)
+        divergence.append(_ratio(k.divergence.speed, s.divergence.speed))
+        error = max(error, *(float(r.error.divergence_speed) for r in (s, k) if r.divergence.found))
     return {"speed": speed, "frequency": freq, "divergence": np.array(divergence), "branch": branch, "error": error}
 
 

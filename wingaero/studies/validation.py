@@ -25,8 +25,9 @@ def goland_wing(**section):
 def goland_vg(fast=False, engine=None):
     """V-g and V-f of Goland's wing (p-k, six branches, certified), 5 to 200 m/s."""
     speeds = np.arange(5.0, 200.0 + 1e-9, 5.0 if fast else 1.0)
-    system, p, error, ok = certified_pk_sweep(goland_wing(), Flow(), speeds, branches=6)
-    ds = system.vg_dataset(speeds, roots=p)
+    roots = certified_pk_sweep(goland_wing(), Flow(), speeds, branches=6)
+    system, error, ok = roots.system, roots.error, roots.converged
+    ds = system.vg_dataset(speeds, roots=roots.roots)
     r = certified_analysis(goland_wing(), Flow(), 400.0, ("flutter",))
     ds.attrs.pop("omega_h")
     for name in ("frequency", "angular_frequency", "damping", "growth_rate"):
@@ -36,8 +37,8 @@ def goland_vg(fast=False, engine=None):
                     discretization_terms_max=system.model.discretization.terms)
     return finalize(ds, "Goland wing: V-g and V-f",
                     {"wing": "Goland", "terms": system.model.discretization.terms, "density": 1.225,
-                     "flutter_speed_m_s": r.values["flutter_speed_m_s"],
-                     "flutter_angular_frequency_rad_s": 2 * np.pi * r.values["flutter_frequency_hz"],
+                     "flutter_speed_m_s": r.flutter.speed,
+                     "flutter_angular_frequency_rad_s": 2 * np.pi * r.flutter.frequency,
                      "flutter_discretization_error": r.worst},
                     "Damping and frequency of Goland's six lowest branches against speed (p-k, certified), with the "
                     "certified k-method flutter point.")
@@ -92,15 +93,14 @@ TIP_GYRATION = 0.2
 
 
 def _with_exact(wing, r):
-    """Galerkin results ``r`` (a :class:`~wingaero.convergence.Certified`) of ``wing`` beside the exact ones."""
-    v = r.values
-    omega = 2 * np.pi * v["natural_frequencies_hz"]
-    speed = v["flutter_speed_m_s"]
-    flutter_omega = 2 * np.pi * v["flutter_frequency_hz"] if speed else np.nan
+    """Galerkin results ``r`` (a :class:`~wingaero.results.CertifiedAnalysis`) of ``wing`` beside the exact ones."""
+    omega = 2 * np.pi * r.natural_frequencies
+    speed = r.flutter.speed
+    flutter_omega = 2 * np.pi * r.flutter.frequency if speed else np.nan
     ex_f = ExactWing(wing).flutter(speed, flutter_omega) if speed else (np.nan, np.nan)
     ex_w = ExactWing(wing, Flow(density=0.0)).natural_frequencies(omega.size, 1.2 * omega[-1], 600)
     return {"omega": omega, "exact_omega": ex_w, "speed": speed or np.nan, "flutter_omega": flutter_omega,
-            "mode": v["flutter_mode"] or 0, "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
+            "mode": r.flutter.mode or 0, "exact_speed": ex_f[0], "exact_flutter_omega": ex_f[1],
             "error": r.worst, "terms": r.discretization.terms, "converged": r.converged}
 
 
@@ -178,9 +178,8 @@ def _interior_point(args):
     limit = 500.0 if section == INTERIOR_SECTIONS[0] else 1000.0
     out = _with_exact(wing, certified_analysis(wing, Flow(), limit, ("frequencies", "flutter"), 4, pk_check=False,
                                                warn=False))
-    paper, _, _ = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4)
-    return {**out, "paper_omega": 2 * np.pi * paper["natural_frequencies_hz"],
-            "paper_speed": paper["flutter_speed_m_s"] or np.nan}
+    paper = analysis(wing, Flow(), Discretization(6, elements="single"), limit, ("frequencies", "flutter"), 4)
+    return {**out, "paper_omega": 2 * np.pi * paper.natural_frequencies, "paper_speed": paper.flutter.speed or np.nan}
 
 
 def interior_stores(fast=False, engine=None):
