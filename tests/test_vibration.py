@@ -72,15 +72,69 @@ def test_store_mass_lowers_every_frequency(goland):
 
 @pytest.mark.parametrize("sweep", [0.0, 30.0])
 def test_clean_plate_is_even_in_ply_angle_and_offset_store_is_not(sweep):
+    """Mirroring the fibres mirrors a clean wing's structure: the same frequencies at any sweep. A store
+    offset along the chord breaks the mirror."""
     for angle in (15.0, 40.0):
         plus = natural_frequencies(plate(angle, sweep=sweep))[:3]
         minus = natural_frequencies(plate(-angle, sweep=sweep))[:3]
-        if sweep == 0.0:
-            np.testing.assert_allclose(plus, minus, rtol=1e-10)
+        np.testing.assert_allclose(plus, minus, rtol=1e-10)
     store = (Store(1.0, 0.1 * plate().mass, -0.4, 0.1),)
-    plus = natural_frequencies(plate(20.0, stores=store))[:3]
-    minus = natural_frequencies(plate(-20.0, stores=store))[:3]
-    assert np.max(np.abs(plus / minus - 1)) > 1e-3
+    plus = natural_frequencies(plate(20.0, stores=store, sweep=sweep))[:3]
+    minus = natural_frequencies(plate(-20.0, stores=store, sweep=sweep))[:3]
+    assert np.max(np.abs(plus / minus - 1)) > 1e-3  # measured 0.058 unswept, 0.038 at 30 deg
+
+
+@pytest.mark.parametrize("sweep", [-40.0, 30.0])
+def test_sweep_leaves_a_clean_wing_in_vacuo_unchanged(sweep):
+    """The wing is a beam along its own (swept) axis with its chord normal to it: in vacuo only a store,
+    aligned with the flow, sees the sweep (measured: equal to the last bit)."""
+    for wing in (plate(30.0), Wing(L, 1.8288, BeamSection(**GOLAND))):
+        np.testing.assert_allclose(natural_frequencies(wing.with_(sweep=sweep))[:5],
+                                   natural_frequencies(wing)[:5], rtol=1e-12)
+
+
+def _tip_body_frequencies(mass, offset, inertia, count=2):
+    """Bending frequencies [rad/s] of the uniform cantilever (EI, M, L) carrying a rigid body at its tip
+    whose CG lies ``offset`` [m] outboard of the tip on the beam's axis, with pitch inertia ``inertia``
+    [kg m^2] about its CG.
+
+    W = A (cos - cosh) + B (sin - sinh) of beta x meets the root conditions; with
+    T = 1/2 omega^2 [int M W^2 + mass (W + e W')^2 + J W'^2] and U = 1/2 int EI W''^2 the tip conditions are
+    EI W'' = omega^2 [mass e (W + e W') + J W'] and -EI W''' = omega^2 mass (W + e W').
+    """
+    from scipy.optimize import brentq
+
+    def det(bl):
+        b = bl / L
+        w2, e = b**4 * EI / M, offset
+        c, s, ch, sh = np.cos(bl), np.sin(bl), np.cosh(bl), np.sinh(bl)
+        W, W1 = np.array([c - ch, s - sh]), b * np.array([-s - sh, c - ch])
+        W2, W3 = b**2 * np.array([-c - ch, -s - sh]), b**3 * np.array([s - sh, -c - ch])
+        return np.linalg.det([EI * W2 - w2 * (mass * e * (W + e * W1) + inertia * W1),
+                              -EI * W3 - w2 * mass * (W + e * W1)])
+    grid = np.linspace(0.3, 12.0, 2000)
+    d = np.array([det(x) for x in grid])
+    roots = [brentq(det, grid[i], grid[i + 1], xtol=1e-14) for i in np.flatnonzero(np.sign(d[:-1]) != np.sign(d[1:]))]
+    return np.array(roots[:count]) ** 2 * np.sqrt(EI / (M * L**4))
+
+
+@pytest.mark.parametrize("sweep", [30.0, -30.0])
+def test_store_on_a_swept_torsionally_rigid_wing_is_a_body_offset_along_the_span(sweep):
+    """A store's CG E_p aft of the elastic axis, streamwise, lies E_p sin(Lambda) outboard along a swept-back
+    axis (inboard when swept forward), and the store pitches with the bending slope, p = -h' sin(Lambda),
+    when the wing cannot twist. So a tip store on a torsionally rigid, uncoupled beam is a rigid body
+    e = E_p sin(Lambda) beyond the tip with pitch inertia m K_p^2 sin^2(Lambda): a closed-form problem.
+
+    GJ is 1e8 times Goland's: the twist left changes the frequencies by O(1/GJ) (measured: 1.2e-6 at 1e6
+    times, 1.2e-8 at 1e8); the sign of the sweep moves the body across the tip and the frequencies by 9-21 %.
+    """
+    rigid = BeamSection(**{**GOLAND, "center_of_gravity": GOLAND["elastic_axis"], "torsional_stiffness": 1e8 * GJ})
+    wing = Wing(L, 1.8288, rigid, sweep=sweep)
+    mass, eps, kp = 0.3 * wing.mass, 0.4, 0.5
+    omega = natural_frequencies(wing.with_(stores=(Store(1.0, mass, eps, kp),)), Discretization(10))[:2] * 2 * np.pi
+    s = np.sin(np.radians(sweep))
+    np.testing.assert_allclose(omega, _tip_body_frequencies(mass, eps * wing.chord * s, mass * (kp * s) ** 2),
+                               rtol=1e-7)
 
 
 def test_tip_mass_frequency_equation():
