@@ -6,10 +6,10 @@ import sys
 import numpy as np
 import pytest
 
-from wingaero.cases import example, read_case_data
+from wingaero.cases import analyze, assign, example, parse_case, read_case_data
 from wingaero.engine import Engine
 from wingaero.sweep import parse_vary
-from wingaero.tailor import _constraints, design_map, evaluate, tailor
+from wingaero.tailor import _constraints, design_map, tailor
 
 
 def plate_with_configurations():
@@ -37,22 +37,60 @@ def test_the_robust_design_beats_a_fine_scan(tailored):
     assert abs(result["design"]["section.plies.0.angle"] - float(robust.idxmax())) <= 1.0
 
 
-def test_the_reported_margin_is_what_analyze_reports(tailored):
+def separately(data, design):
+    """(V_F, V_D, search limit) of each configuration at ``design`` (key -> value), each analysed by
+    ``analyze`` as a case of its own: the configuration's stores as the case's stores, no configurations."""
+    out = {}
+    for c in data["configurations"]:
+        own = {k: v for k, v in data.items() if k != "configurations"}
+        own["stores"] = data.get("stores", []) + c.get("stores", [])
+        for key, value in design.items():
+            own = assign(own, key, value)
+        case = parse_case(own)
+        r = analyze(case, 3)
+        out[c["name"]] = (r["flutter_speed_m_s"], r["divergence_speed_m_s"], case.max_speed)
+    return out
+
+
+def least_speed(vf, vd, limit):
+    """min(V_F, V_D), a speed that does not exist below the search limit counted as the limit."""
+    return min(limit if vf is None else vf, limit if vd is None else vd)
+
+
+# two certified analyses of one wing that report different sets of quantities may stop refining at
+# different levels: they agree within twice the default tolerance (1e-6), not to the last bit
+CERTIFIED = 2e-6
+
+
+def test_the_reported_margin_is_the_least_speed_of_separately_analysed_configurations(tailored):
     data, result, _ = tailored
-    keys = list(result["design"])
-    margin, critical, per = evaluate(data, keys, list(result["design"].values()))
-    assert margin == result["margin_m_s"] and critical == result["critical_configuration"]
-    for name, r in result["configurations"].items():
-        assert r["flutter_speed_m_s"] == per[name]["flutter_speed_m_s"]
-        own = min(r["flutter_speed_m_s"] or 1e300, r["divergence_speed_m_s"] or 1e300)
-        assert own >= result["margin_m_s"]  # the robust margin never exceeds a configuration's own
-    assert result["margin_m_s"] >= result["grid_margin_m_s"]
+    alone = separately(data, result["design"])
+    own = {name: least_speed(*speeds) for name, speeds in alone.items()}
+    assert result["margin_m_s"] == pytest.approx(min(own.values()), rel=CERTIFIED)
+    assert result["critical_configuration"] == min(own, key=own.get)
+    for name, (vf, vd, _) in alone.items():
+        reported = result["configurations"][name]
+        for key, value in (("flutter_speed_m_s", vf), ("divergence_speed_m_s", vd)):
+            assert reported[key] is None if value is None else reported[key] == pytest.approx(value, rel=CERTIFIED)
+    assert result["margin_m_s"] >= result["grid_margin_m_s"]  # the refinement is kept only when it improves
 
 
-def test_the_map_holds_every_configuration_and_the_robust_margin(tailored):
-    _, result, ds = tailored
+@pytest.mark.parametrize("angle", [5.0, 45.0])
+def test_the_map_holds_each_configurations_own_analysis_and_their_least_speed(tailored, angle):
+    """At 5 deg the clean wing diverges below its flutter speed and the tip-store wing flutters below both;
+    at 45 deg the clean wing does not flutter below the limit: every branch of the margin's rule is met."""
+    data, _, ds = tailored
     assert ds.configuration_margin.dims == ("section_plies_0_angle", "configuration")
-    np.testing.assert_array_equal(ds.margin.values, ds.configuration_margin.min("configuration").values)
+    at = ds.sel(section_plies_0_angle=angle)
+    alone = separately(data, {"section.plies.0.angle": angle})
+    own = {name: least_speed(*speeds) for name, speeds in alone.items()}
+    for name, (vf, vd, _) in alone.items():
+        c = at.sel(configuration=name)
+        assert float(c.configuration_margin) == pytest.approx(own[name], rel=CERTIFIED)
+        for var, value in ((c.flutter_speed, vf), (c.divergence_speed, vd)):
+            assert np.isnan(float(var)) if value is None else float(var) == pytest.approx(value, rel=CERTIFIED)
+    assert float(at.margin) == pytest.approx(min(own.values()), rel=CERTIFIED)
+    assert at.configuration.values[int(at.critical_configuration)] == min(own, key=own.get)
 
 
 def test_constraint_gradients_match_central_differences():
