@@ -1,0 +1,126 @@
+"""Certification (wingaero.convergence): the relative change, the refinement loop, and the error estimate
+of Goland's wing against the exact transfer-matrix solution."""
+import numpy as np
+import pytest
+
+from wingaero.aerodynamics import Flow
+from wingaero.convergence import certified_analysis, certify, relative_change
+from wingaero.exact import ExactWing
+from wingaero.galerkin import Discretization
+from wingaero.section import BeamSection
+from wingaero.wing import Wing
+
+from conftest import GOLAND
+
+
+# --- relative_change ---------------------------------------------------------------------------------
+
+def test_results_that_do_not_exist_agree_with_each_other_and_with_nothing_else():
+    assert relative_change(None, None) == 0.0
+    assert relative_change(None, 136.9) == np.inf and relative_change(136.9, None) == np.inf
+
+
+def test_branch_labels_are_equal_or_not():
+    """Integers label flutter branches: 2 against 3 is another branch, not a 33 % change."""
+    assert relative_change(2, 2) == 0.0 and relative_change(np.int64(3), 3) == 0.0
+    assert relative_change(2, 3) == np.inf
+
+
+def test_numbers_change_relative_to_the_finer_one():
+    assert relative_change(1.1, 1.0) == pytest.approx(0.1, rel=1e-14)
+    assert relative_change(1.0, 1.1) == pytest.approx(0.1 / 1.1, rel=1e-14)
+    assert relative_change(0.0, 0.0) == 0.0
+    assert isinstance(relative_change(1.0, 2.0), float)
+
+
+def test_arrays_change_elementwise_and_a_missing_entry_is_infinite():
+    np.testing.assert_allclose(relative_change(np.array([1.0, 2.2]), np.array([1.0, 2.0])), [0.0, 0.1], rtol=1e-14)
+    np.testing.assert_array_equal(relative_change([1.0, 2.0, 3.0], [1.0, 2.0]), [0.0, 0.0, np.inf])
+    np.testing.assert_array_equal(relative_change([1.0], [1.0, 5.0]), [0.0, np.inf])
+    np.testing.assert_array_equal(relative_change([np.nan, np.nan, 1.0], [np.nan, 2.0, np.nan]), [0.0, np.inf, np.inf])
+
+
+# --- certify, on a computation whose error is known -------------------------------------------------------
+
+class TestCertify:
+    """certify(compute, ...) with compute(discretization, state) -> (values, unknowns, state) and
+    x_n = 1 + 2^-n at n terms: the change from n to n + 2 terms is 0.75 2^-n / (1 + 2^-(n+2)),
+    within 1e-6 first from 20 to 22 terms."""
+
+    @staticmethod
+    def compute(calls):
+        def f(disc, state):
+            calls.append((disc.terms, state))
+            return {"x": 1.0 + 2.0 ** -disc.terms, "absent": None}, 10 * disc.terms, f"after {disc.terms}"
+        return f
+
+    def test_stops_when_two_levels_agree_and_returns_the_finer(self):
+        calls = []
+        r = certify(self.compute(calls), tolerance=1e-6)
+        assert [n for n, _ in calls] == list(range(8, 23, 2))
+        assert [s for _, s in calls] == [None] + [f"after {n}" for n in range(8, 21, 2)]  # each level passes on
+        assert r.converged and r.discretization.terms == 22 and r.unknowns == 220
+        assert r.values["x"] == 1.0 + 2.0**-22
+        assert r.error["x"] == pytest.approx(0.75 * 2.0**-20 / (1 + 2.0**-22), rel=1e-12)
+        assert r.error["absent"] == 0.0
+        assert abs(r.values["x"] - 1.0) <= r.error["x"]  # the estimate bounds the finer result's true error
+
+    def test_flags_not_converged_at_the_most_terms(self):
+        calls = []
+        r = certify(self.compute(calls), tolerance=1e-6, max_terms=16)
+        assert [n for n, _ in calls] == list(range(8, 17, 2))
+        assert not r.converged and r.discretization.terms == 16
+        assert r.error["x"] == pytest.approx(0.75 * 2.0**-14 / (1 + 2.0**-16), rel=1e-12)
+
+    def test_a_fixed_discretization_reports_its_own_values_against_two_more_terms(self):
+        calls = []
+        r = certify(self.compute(calls), Discretization(10), tolerance=1e-6, fixed=True)
+        assert [n for n, _ in calls] == [10, 12]
+        assert r.values["x"] == 1.0 + 2.0**-10 and r.discretization.terms == 10 and not r.converged
+        assert r.error["x"] == pytest.approx(0.75 * 2.0**-10 / (1 + 2.0**-12), rel=1e-12)
+
+    def test_a_result_found_at_one_level_only_keeps_refining(self):
+        def f(disc, state):
+            return {"x": 1.0, "flutter": 130.0 if disc.terms == 10 else None}, 0, None
+        r = certify(f, tolerance=1e-6)
+        assert r.converged and r.discretization.terms == 14 and r.values["flutter"] is None
+
+
+# --- certified_analysis of Goland's wing against the exact solution -----------------------------------------
+
+@pytest.fixture(scope="module")
+def goland_exact():
+    """Goland's wing, its four lowest frequencies [Hz] and flutter speed [m/s] and frequency [Hz] from the
+    transfer-matrix solution (roots to 1e-14; the flutter root started from a certified Galerkin point)."""
+    wing = Wing(6.096, 1.8288, BeamSection(**GOLAND))
+    start = certified_analysis(wing, Flow(), 400.0, ("flutter",))
+    frequencies = ExactWing(wing, Flow(density=0.0)).natural_frequencies(4, omega_max=400.0, points=20)
+    speed, omega = ExactWing(wing).flutter(start.values["flutter_speed_m_s"], 2 * np.pi * start.values["flutter_frequency_hz"])
+    return wing, {"natural_frequencies_hz": frequencies / (2 * np.pi), "flutter_speed_m_s": speed,
+                  "flutter_frequency_hz": omega / (2 * np.pi)}
+
+
+def true_errors(result, exact):
+    return {k: np.abs(np.asarray(result.values[k]) / v - 1) for k, v in exact.items()}
+
+
+def test_the_certified_error_estimate_bounds_the_true_error(goland_exact):
+    """Measured: true errors 3e-16 to 3e-10, estimates 2e-15 to 3e-7; 1e-13 is the exact roots' own floor."""
+    wing, exact = goland_exact
+    r = certified_analysis(wing, Flow(), 400.0, count=4)
+    assert r.converged
+    for key, error in true_errors(r, exact).items():
+        assert np.all(error <= np.asarray(r.error[key]) + 1e-13), key
+        assert np.all(error <= 1e-6), key
+
+
+@pytest.mark.parametrize("terms", [3, 4])
+def test_a_coarse_fixed_discretization_reports_its_own_error_sharply(goland_exact, terms):
+    """The change to two more terms is the coarse result's error when the error falls fast: measured within
+    3.6 % (the fourth frequency at 3 terms), 0.7 % for the rest."""
+    wing, exact = goland_exact
+    r = certified_analysis(wing, Flow(), 400.0, count=4, discretization=Discretization(terms), fixed=True, warn=False)
+    assert not r.converged and r.discretization.terms == terms
+    for key, error in true_errors(r, exact).items():
+        np.testing.assert_allclose(error, r.error[key], rtol=0.1, err_msg=key)
+        assert np.all(error > 1e-6), key  # a real error, far above the exact solution's floor
