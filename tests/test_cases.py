@@ -1,6 +1,7 @@
 """Case files (wingaero.cases): validation that names the field, dotted-key assignment, the examples."""
 import copy
 from pathlib import Path
+import tomllib
 
 import pytest
 
@@ -155,6 +156,55 @@ def test_unknown_keys_in_plies_materials_stores_configurations_and_paper_are_ref
     assert error({**goland(), "configurations": [{"name": "a", "colour": 1}]}).startswith(
         "configurations[1].colour: unknown key")
     assert error({**goland(), "paper": {"ply_angle_sense": "clockwise", "year": 2000}}).startswith("paper.year: unknown key")
+
+
+# --- bad values written in a case file (the replacements of goland.toml's text) -----------------------------
+
+GOLAND_TEXT = (ROOT / "data" / "cases" / "goland.toml").read_text()
+
+TEXT_ERRORS = [  # (text in goland.toml, its replacement, the field the message names)
+    ("bending_stiffness = 9.77e6", "bending_stiffness = -9.77e6", "section.bending_stiffness"),
+    ("bending_stiffness = 9.77e6", "bending_stiffness = 0", "section.bending_stiffness"),
+    ("mass_per_length = 35.71", "mass_per_length = 0.0", "section.mass_per_length"),
+    ("chord = 1.8288", "chord = -1.0", "geometry.chord"),
+    ("semispan = 6.096", "semispan = 0.0", "geometry.semispan"),
+    ("sweep = 0.0", "sweep = 90.0", "geometry.sweep"),
+    ("sweep = 0.0", "sweep = -120.0", "geometry.sweep"),
+    ("[solution]", "[solution]\nterms = 0", "solution.terms"),
+    ("[solution]", "[solution]\nterms = 2.5", "solution.terms"),
+    ("tolerance = 1e-6", "tolerance = 0.5", "solution.tolerance"),
+    ("tolerance = 1e-6", "tolerance = 0", "solution.tolerance"),
+    ('elements = "stores"', 'elements = "many"', "solution.elements"),
+    ('elements = "stores"', 'elements = "stores"\nbasis = "monomial"', "solution.basis"),
+    ('theodorsen = "exact"', 'theodorsen = "approx"', "flow.theodorsen"),
+    ('model = "beam"', 'model = "shell"', "section.model"),
+    ('warping = "free"', 'warping = "partial"', "section.warping"),
+    ("density = 1.225", "density = nan", "flow.density"),
+    ("density = 1.225", "density = inf", "flow.density"),
+    ('lift_curve_slope = "2pi"', 'lift_curve_slope = "3pi"', "flow.lift_curve_slope"),
+    ("[flow]", "[flow]\nmach = 0.5", "flow.mach"),
+    ("[geometry]", "[geometry]\nspan = 3", "geometry.span"),
+    ("sweep = 0.0", 'sweep = "fast"', "geometry.sweep"),
+    ("[solution]", "[[stores]]\nposition = 1.5\nmass = 10.0\n[solution]", "stores[1].position"),
+    ("[solution]", "[[stores]]\nposition = 0.0\nmass = 10.0\n[solution]", "stores[1].position"),
+    ("[solution]", "[[stores]]\nposition = 0.5\nmass = -1.0\n[solution]", "stores[1].mass"),
+    ("[solution]", "[[stores]]\nmass = 1.0\n[solution]", "stores[1].position"),
+    ("[solution]", "[[stores]]\nposition = 0.5\n[solution]", "stores[1]: give exactly one of mass"),
+    ("[solution]", "[[stores]]\nposition = 0.5\nmass = 1.0\nmass_ratio = 0.1\n[solution]", "stores[1]: give exactly one"),
+    ("[solution]", "[[stores]]\nposition = 0.5\nmass_ratio = -0.1\n[solution]", "stores[1].mass_ratio"),
+    ("[solution]", "[[configurations]]\nstores = []\n[solution]", "configurations[1].name"),
+    ("[solution]", '[[configurations]]\nname = "a"\n[[configurations]]\nname = "a"\n[solution]', "configurations[2].name"),
+    ("[solution]", '[[configurations]]\nname = "a"\n[[configurations.stores]]\nposition = 2.0\nmass = 1.0\n[solution]',
+     "configurations[1].stores[1].position"),
+    ("[solution]", '[paper]\nply_angle_sense = "up"\n[solution]', "paper.ply_angle_sense"),
+]
+
+
+
+@pytest.mark.parametrize("old,new,key", TEXT_ERRORS, ids=[b[2] + ":" + b[1].split("\n")[-1][:20] for b in TEXT_ERRORS])
+def test_a_bad_case_file_is_refused_in_one_line_naming_the_key(old, new, key):
+    assert old in GOLAND_TEXT
+    assert key in error(tomllib.loads(GOLAND_TEXT.replace(old, new, 1)))
 
 
 # --- assign: the dotted keys of sweep and tailor -------------------------------------------------------------
