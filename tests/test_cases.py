@@ -119,7 +119,8 @@ def test_a_store_out_of_range_names_its_entry_and_the_range(store, field, allowe
 
 def test_a_laminate_out_of_range_names_the_ply_and_the_material():
     assert error(assign(plate(), "section.plies.0.thickness", 0.0)).startswith("section.plies[1].thickness: must be in")
-    assert error(assign(plate(), "materials.graphite-epoxy.E1", -1.0)).startswith("materials.graphite-epoxy.E1: must be in")
+    assert error(assign(plate(), "materials.graphite-epoxy.E1", -1.0)).startswith(
+        "materials.graphite-epoxy.E1: must be in")
 
 
 def test_a_pitch_inertia_below_the_parallel_axis_bound_names_the_bound():
@@ -155,7 +156,8 @@ def test_unknown_keys_in_plies_materials_stores_configurations_and_paper_are_ref
     assert error(with_store(goland(), position=0.5, mass=1.0, drag=0.1)).startswith("stores[1].drag: unknown key")
     assert error({**goland(), "configurations": [{"name": "a", "colour": 1}]}).startswith(
         "configurations[1].colour: unknown key")
-    assert error({**goland(), "paper": {"ply_angle_sense": "clockwise", "year": 2000}}).startswith("paper.year: unknown key")
+    assert error({**goland(), "paper": {"ply_angle_sense": "clockwise", "year": 2000}}).startswith(
+        "paper.year: unknown key")
 
 
 # --- bad values written in a case file (the replacements of goland.toml's text) -----------------------------

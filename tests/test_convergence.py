@@ -95,7 +95,8 @@ def goland_exact():
     wing = Wing(6.096, 1.8288, BeamSection(**GOLAND))
     start = certified_analysis(wing, Flow(), 400.0, ("flutter",))
     frequencies = ExactWing(wing, Flow(density=0.0)).natural_frequencies(4, omega_max=400.0, points=20)
-    speed, omega = ExactWing(wing).flutter(start.values["flutter_speed_m_s"], 2 * np.pi * start.values["flutter_frequency_hz"])
+    speed, omega = ExactWing(wing).flutter(start.values["flutter_speed_m_s"],
+                                           2 * np.pi * start.values["flutter_frequency_hz"])
     return wing, {"natural_frequencies_hz": frequencies / (2 * np.pi), "flutter_speed_m_s": speed,
                   "flutter_frequency_hz": omega / (2 * np.pi)}
 

@@ -55,7 +55,8 @@ def test_stiffness_is_positive_definite_on_the_clamped_fields(wing):
     """The root conditions leave no rigid motion: K > 0 in every layout; M > 0 for a Kirchhoff section
     (every coordinate moves mass). Measured smallest/largest eigenvalue: 7e-8 or more."""
     for elements in ("stores", "single"):
-        model = GalerkinModel(wing.with_(stores=(Store(0.5, 0.2 * wing.mass, 0.1, 0.3),)), Discretization(6, elements=elements))
+        stored = wing.with_(stores=(Store(0.5, 0.2 * wing.mass, 0.1, 0.3),))
+        model = GalerkinModel(stored, Discretization(6, elements=elements))
         k = np.linalg.eigvalsh(model.K)
         assert k.min() > 1e-10 * k.max()
         if not wing.section.transverse_shear:
