@@ -20,6 +20,7 @@ Example::
 import numpy as np
 import xarray as xr
 
+from .schema import QUANTITIES
 from .studies.common import _flutter
 
 
@@ -44,11 +45,14 @@ def flutter_sweep(case, ply_angles, sweeps, configuration="clean", shear=True, c
     out = xr.apply_ufunc(_flutter_cell, phi, sw, kwargs=dict(case=case, configuration=configuration, shear=shear),
                          output_core_dims=[["result"]], vectorize=True, dask="parallelized",
                          output_dtypes=[float], dask_gufunc_kwargs={"output_sizes": {"result": 5}})
+    def quantity(name, index):
+        units, long_name = QUANTITIES[name]
+        return out.isel(result=index).assign_attrs(units=units, long_name=long_name)
     ds = xr.Dataset({
-        "flutter_speed": out.isel(result=0).assign_attrs(units="m s-1", long_name="flutter speed (k-method)"),
-        "flutter_angular_frequency": out.isel(result=1).assign_attrs(units="rad s-1", long_name="flutter frequency"),
-        "flutter_mode": out.isel(result=3).assign_attrs(units="1", long_name="critical branch (0: none)"),
-        "flutter_speed_pk": out.isel(result=4).assign_attrs(units="m s-1", long_name="flutter speed (p-k check)")},
+        "flutter_speed": quantity("flutter_speed", 0),
+        "flutter_angular_frequency": quantity("flutter_angular_frequency", 1),
+        "flutter_mode": quantity("flutter_mode", 3),
+        "flutter_speed_pk": quantity("flutter_speed_pk", 4)},
         coords={"ply_angle": ("ply_angle", np.asarray(ply_angles, float), {"units": "degree", "long_name": "paper ply angle"}),
                 "sweep": ("sweep", np.asarray(sweeps, float), {"units": "degree", "long_name": "sweep angle"})})
     return ds

@@ -21,6 +21,7 @@ from .cases import CaseError, assign, output_folder, parse_case, read_case_data
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
+from .schema import NONE_BELOW_LIMIT, variable
 
 #: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
 UNITS = {"semispan": "m", "chord": "m", "sweep": "degree", "angle": "degree", "thickness": "m",
@@ -181,6 +182,9 @@ def _dataset(rows, shape, dims, frequencies, names):
     def var(values, units, long_name, **extra):
         return (dims + tail, values, {"units": units, "long_name": long_name, **extra})
 
+    def quantity(name, values, **extra):
+        return variable(name, dims + tail, values, **extra)
+
     speed = collect(lambda r: _nan(r["flutter_speed_m_s"]))
     divergence = collect(lambda r: _nan(r["divergence_speed_m_s"]))
     mode = collect(lambda r: r["flutter_mode"] or 0, np.int16)
@@ -189,30 +193,26 @@ def _dataset(rows, shape, dims, frequencies, names):
     worst = collect(lambda r: max((x if x is not None else np.inf)
                                   for e in r["discretization_error"].values()
                                   for x in (e if isinstance(e, list) else [e])))
-    none = "NaN where the result does not exist below the search limit"
+    none = NONE_BELOW_LIMIT
     flags = dict(flag_values=np.int8([0, 1]))
     variables = {
-        "natural_frequency": (dims + tail + ("mode",), freq, {"units": "Hz", "long_name": "natural frequency"}),
-        "divergence_speed": var(divergence, "m s-1", "free-stream divergence speed", comment=none),
-        "divergence_dynamic_pressure": var(collect(lambda r: _nan(r["divergence_dynamic_pressure_pa"])), "Pa",
-                                           "normal dynamic pressure at divergence", comment=none),
-        "flutter_speed": var(speed, "m s-1", "flutter speed V_F (k-method)", comment=none),
-        "flutter_frequency": var(collect(lambda r: _nan(r["flutter_frequency_hz"])), "Hz", "flutter frequency",
-                                 comment=none),
-        "flutter_reduced_frequency": var(collect(lambda r: _nan(r["flutter_reduced_frequency"])), "1",
-                                         "k_F = omega_F b / (V_F cos Lambda)", comment=none),
-        "flutter_speed_pk": var(collect(lambda r: _nan(r["flutter_speed_pk_m_s"])), "m s-1",
-                                "flutter speed (p-k, a consistency check on the same matrices)", comment=none),
-        "flutter_mode": var(mode, "1", "critical branch, numbered by in-vacuo frequency (0: none)"),
+        "natural_frequency": variable("natural_frequency", dims + tail + ("mode",), freq),
+        "divergence_speed": quantity("divergence_speed", divergence, comment=none),
+        "divergence_dynamic_pressure": quantity("divergence_dynamic_pressure",
+                                                collect(lambda r: _nan(r["divergence_dynamic_pressure_pa"])), comment=none),
+        "flutter_speed": quantity("flutter_speed", speed, comment=none),
+        "flutter_frequency": quantity("flutter_frequency", collect(lambda r: _nan(r["flutter_frequency_hz"])), comment=none),
+        "flutter_reduced_frequency": quantity("flutter_reduced_frequency",
+                                              collect(lambda r: _nan(r["flutter_reduced_frequency"])), comment=none),
+        "flutter_speed_pk": quantity("flutter_speed_pk", collect(lambda r: _nan(r["flutter_speed_pk_m_s"])), comment=none),
+        "flutter_mode": quantity("flutter_mode", mode),
         "flutter_mode_label": var(collect(lambda r: r["flutter_mode_label"] or "", str), "1",
                                   "name of the critical branch's in-vacuo mode (wingaero.modes; empty: none)"),
         "mode_label": (dims + tail + ("mode",), np.array([[(r["mode_labels"] + [""] * frequencies)[:frequencies]
                                                           for r in row] for row in rows], str).reshape(full + (frequencies,)),
                        {"units": "1", "long_name": "name of the in-vacuo mode (wingaero.modes)"}),
-        "has_flutter": var((mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit",
-                           flag_meanings="no_flutter_below_limit flutter_below_limit", **flags),
-        "has_divergence": var(np.isfinite(divergence).astype(np.int8), "1", "1 where divergence occurs below the limit",
-                              flag_meanings="no_divergence_below_limit divergence_below_limit", **flags),
+        "has_flutter": quantity("has_flutter", mode > 0),
+        "has_divergence": quantity("has_divergence", np.isfinite(divergence)),
         "flutter_mach": var(collect(lambda r: _nan(r["flutter_mach"])), "1", "flutter Mach number V_F / a",
                             comment=none),
         "flutter_equivalent_airspeed": var(collect(lambda r: _nan(r["flutter_equivalent_airspeed_m_s"])), "m s-1",

@@ -29,6 +29,7 @@ from .convergence import DEFAULT_TOLERANCE, certified_analysis
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
+from .schema import NONE_BELOW_LIMIT, variable
 from .sweep import UNITS, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
@@ -170,23 +171,21 @@ def design_map(data, varies, engine=None):
     limit = collect("limit")
     vf, vd = collect("flutter_speed"), collect("divergence_speed")
     own = np.fmin(np.where(np.isnan(vf), limit, vf), np.where(np.isnan(vd), limit, vd))
-    none = "NaN: none below the search limit"
+    none = NONE_BELOW_LIMIT
     coords = {dimension(k): (dimension(k), v, {"units": UNITS.get(k.split(".")[-1], "1"), "long_name": k,
                                                 "case_key": k}) for k, v in varies}
     coords["configuration"] = ("configuration", names, {"units": "1", "long_name": "store configuration"})
     return xr.Dataset({
-        "flutter_speed": (dims, vf, {"units": "m s-1", "long_name": "flutter speed V_F", "comment": none}),
-        "divergence_speed": (dims, vd, {"units": "m s-1", "long_name": "divergence speed V_D", "comment": none}),
-        "flutter_mode": (dims, collect("flutter_mode", np.int16), {"units": "1",
-                         "long_name": "critical branch, numbered by in-vacuo frequency (0: none)"}),
+        "flutter_speed": variable("flutter_speed", dims, vf, comment=none),
+        "divergence_speed": variable("divergence_speed", dims, vd, comment=none),
+        "flutter_mode": variable("flutter_mode", dims, collect("flutter_mode", np.int16)),
         "configuration_margin": (dims, own, {"units": "m s-1", "long_name": "min(V_F, V_D) of each configuration, "
                                  "none counted as the search limit"}),
         "margin": (dims[:-1], own.min(axis=-1), {"units": "m s-1", "long_name": "robust margin: min over "
                    "configurations of min(V_F, V_D)"}),
         "critical_configuration": (dims[:-1], np.argmin(own, axis=-1).astype(np.int16), {
             "units": "1", "long_name": "index along configuration of the configuration that sets the margin"}),
-        "discretization_error": (dims, collect("error"), {"units": "1",
-                                 "long_name": "largest estimated relative discretization error"}),
+        "discretization_error": variable("discretization_error", dims, collect("error")),
     }, coords=coords)
 
 

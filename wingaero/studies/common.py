@@ -6,6 +6,7 @@ import numpy as np
 
 from ..engine import Engine
 from ..results import FLUTTER_ERRORS
+from ..schema import variable
 
 THEORIES = ("transverse shear (R = 81)", "Kirchhoff (R -> 0)")
 
@@ -77,17 +78,15 @@ def _flutter_variables(results, dims, shape, case):
     nan_note = "NaN where has_flutter = 0: no flutter below the search limit"
     cert = {"comment": nan_note, "discretization_error": err}
     return {
-        "flutter_speed": _var(dims, speed, "m s-1", "flutter speed V_F (k-method)", **cert),
-        "flutter_speed_pk": _var(dims, _collect(results, "pk_speed", shape), "m s-1",
-                                 "flutter speed V_F (p-k, a consistency check on the same matrices)", **cert),
-        "flutter_angular_frequency": _var(dims, omega, "rad s-1", "flutter circular frequency omega_F", **cert),
-        "flutter_reduced_frequency": _var(dims, _collect(results, "reduced_frequency", shape), "1",
-                                          "k_F = omega_F b / (V_F cos Lambda)", **cert),
+        "flutter_speed": variable("flutter_speed", dims, speed, **cert),
+        "flutter_speed_pk": variable("flutter_speed_pk", dims, _collect(results, "pk_speed", shape), **cert),
+        "flutter_angular_frequency": variable("flutter_angular_frequency", dims, omega, **cert),
+        "flutter_reduced_frequency": variable("flutter_reduced_frequency", dims,
+                                              _collect(results, "reduced_frequency", shape), **cert),
         "flutter_speed_parameter": _var(dims, speed / (b * wh), "1", "lambda_F = V_F / (b omega_h)", **cert),
         "flutter_frequency_parameter": _var(dims, omega / wh, "1", "Omega_F = omega_F / omega_h", **cert),
-        "flutter_mode": _var(dims, mode, "1", "critical branch, numbered by in-vacuo frequency (0: none)"),
-        "has_flutter": _var(dims, (mode > 0).astype(np.int8), "1", "1 where a branch goes unstable below the limit",
-                            flag_values=np.int8([0, 1]), flag_meanings="no_flutter_below_limit flutter_below_limit"),
+        "flutter_mode": variable("flutter_mode", dims, mode),
+        "has_flutter": variable("has_flutter", dims, mode > 0),
     }
 
 
