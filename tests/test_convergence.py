@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from wingaero.aerodynamics import Flow
-from wingaero.convergence import certified_analysis, certify, relative_change
+from wingaero.convergence import Level, certified_analysis, certify, relative_change
 from wingaero.exact import ExactWing
 from wingaero.galerkin import Discretization
+from wingaero.results import Divergence, FlutterPoint
 from wingaero.section import BeamSection
 from wingaero.wing import Wing
 
@@ -43,47 +44,50 @@ def test_arrays_change_elementwise_and_a_missing_entry_is_infinite():
 # --- certify, on a computation whose error is known -------------------------------------------------------
 
 class TestCertify:
-    """certify(compute, ...) with compute(discretization, state) -> (values, unknowns, state) and
-    x_n = 1 + 2^-n at n terms: the change from n to n + 2 terms is 0.75 2^-n / (1 + 2^-(n+2)),
-    within 1e-6 first from 20 to 22 terms."""
+    """certify(compute, ...) with compute(discretization, coarser level) -> Level and x_n = 1 + 2^-n at n terms:
+    the change from n to n + 2 terms is 0.75 2^-n / (1 + 2^-(n+2)), within 1e-6 first from 20 to 22 terms."""
 
     @staticmethod
     def compute(calls):
-        def f(disc, state):
-            calls.append((disc.terms, state))
-            return {"x": 1.0 + 2.0 ** -disc.terms, "absent": None}, 10 * disc.terms, f"after {disc.terms}"
+        def f(disc, coarser):
+            calls.append((disc.terms, None if coarser is None else coarser.unknowns))
+            return Level(natural_frequencies=np.array([1.0 + 2.0 ** -disc.terms]), divergence=Divergence(max_speed=1.0),
+                         unknowns=10 * disc.terms)
         return f
 
     def test_stops_when_two_levels_agree_and_returns_the_finer(self):
         calls = []
         r = certify(self.compute(calls), tolerance=1e-6)
         assert [n for n, _ in calls] == list(range(8, 23, 2))
-        assert [s for _, s in calls] == [None] + [f"after {n}" for n in range(8, 21, 2)]  # each level passes on
+        assert [s for _, s in calls] == [None] + [10 * n for n in range(8, 21, 2)]  # each level passes on
         assert r.converged and r.discretization.terms == 22 and r.unknowns == 220
-        assert r.values["x"] == 1.0 + 2.0**-22
-        assert r.error["x"] == pytest.approx(0.75 * 2.0**-20 / (1 + 2.0**-22), rel=1e-12)
-        assert r.error["absent"] == 0.0
-        assert abs(r.values["x"] - 1.0) <= r.error["x"]  # the estimate bounds the finer result's true error
+        x, e = r.natural_frequencies[0], r.error.natural_frequencies[0]
+        assert x == 1.0 + 2.0**-22
+        assert e == pytest.approx(0.75 * 2.0**-20 / (1 + 2.0**-22), rel=1e-12)
+        assert r.error.divergence_speed == 0.0 and not r.divergence.found  # both levels: none below the limit
+        assert abs(x - 1.0) <= e  # the estimate bounds the finer result's true error
 
     def test_flags_not_converged_at_the_most_terms(self):
         calls = []
         r = certify(self.compute(calls), tolerance=1e-6, max_terms=16)
         assert [n for n, _ in calls] == list(range(8, 17, 2))
         assert not r.converged and r.discretization.terms == 16
-        assert r.error["x"] == pytest.approx(0.75 * 2.0**-14 / (1 + 2.0**-16), rel=1e-12)
+        assert r.error.natural_frequencies[0] == pytest.approx(0.75 * 2.0**-14 / (1 + 2.0**-16), rel=1e-12)
 
     def test_a_fixed_discretization_reports_its_own_values_against_two_more_terms(self):
         calls = []
         r = certify(self.compute(calls), Discretization(10), tolerance=1e-6, fixed=True)
         assert [n for n, _ in calls] == [10, 12]
-        assert r.values["x"] == 1.0 + 2.0**-10 and r.discretization.terms == 10 and not r.converged
-        assert r.error["x"] == pytest.approx(0.75 * 2.0**-10 / (1 + 2.0**-12), rel=1e-12)
+        assert r.natural_frequencies[0] == 1.0 + 2.0**-10 and r.discretization.terms == 10 and not r.converged
+        assert r.error.natural_frequencies[0] == pytest.approx(0.75 * 2.0**-10 / (1 + 2.0**-12), rel=1e-12)
 
     def test_a_result_found_at_one_level_only_keeps_refining(self):
-        def f(disc, state):
-            return {"x": 1.0, "flutter": 130.0 if disc.terms == 10 else None}, 0, None
+        def f(disc, coarser):
+            point = (FlutterPoint(max_speed=1000.0, speed=130.0, angular_frequency=70.0, reduced_frequency=0.5, mode=2)
+                     if disc.terms == 10 else FlutterPoint(max_speed=1000.0))
+            return Level(natural_frequencies=np.array([1.0]), flutter=point, unknowns=0)
         r = certify(f, tolerance=1e-6)
-        assert r.converged and r.discretization.terms == 14 and r.values["flutter"] is None
+        assert r.converged and r.discretization.terms == 14 and not r.flutter.found
 
 
 # --- certified_analysis of Goland's wing against the exact solution -----------------------------------------
@@ -95,14 +99,16 @@ def goland_exact():
     wing = Wing(6.096, 1.8288, BeamSection(**GOLAND))
     start = certified_analysis(wing, Flow(), 400.0, ("flutter",))
     frequencies = ExactWing(wing, Flow(density=0.0)).natural_frequencies(4, omega_max=400.0, points=20)
-    speed, omega = ExactWing(wing).flutter(start.values["flutter_speed_m_s"],
-                                           2 * np.pi * start.values["flutter_frequency_hz"])
-    return wing, {"natural_frequencies_hz": frequencies / (2 * np.pi), "flutter_speed_m_s": speed,
-                  "flutter_frequency_hz": omega / (2 * np.pi)}
+    speed, omega = ExactWing(wing).flutter(start.flutter.speed, start.flutter.angular_frequency)
+    return wing, {"natural_frequencies": frequencies / (2 * np.pi), "flutter_speed": speed,
+                  "flutter_frequency": omega / (2 * np.pi)}
 
 
 def true_errors(result, exact):
-    return {k: np.abs(np.asarray(result.values[k]) / v - 1) for k, v in exact.items()}
+    """Error-estimate field -> |certified / exact - 1|."""
+    values = {"natural_frequencies": result.natural_frequencies, "flutter_speed": result.flutter.speed,
+              "flutter_frequency": result.flutter.frequency}
+    return {k: np.abs(np.asarray(values[k]) / v - 1) for k, v in exact.items()}
 
 
 def test_the_certified_error_estimate_bounds_the_true_error(goland_exact):
@@ -111,7 +117,7 @@ def test_the_certified_error_estimate_bounds_the_true_error(goland_exact):
     r = certified_analysis(wing, Flow(), 400.0, count=4)
     assert r.converged
     for key, error in true_errors(r, exact).items():
-        assert np.all(error <= np.asarray(r.error[key]) + 1e-13), key
+        assert np.all(error <= np.asarray(getattr(r.error, key)) + 1e-13), key
         assert np.all(error <= 1e-6), key
 
 
@@ -123,5 +129,5 @@ def test_a_coarse_fixed_discretization_reports_its_own_error_sharply(goland_exac
     r = certified_analysis(wing, Flow(), 400.0, count=4, discretization=Discretization(terms), fixed=True, warn=False)
     assert not r.converged and r.discretization.terms == terms
     for key, error in true_errors(r, exact).items():
-        np.testing.assert_allclose(error, r.error[key], rtol=0.1, err_msg=key)
+        np.testing.assert_allclose(error, getattr(r.error, key), rtol=0.1, err_msg=key)
         assert np.all(error > 1e-6), key  # a real error, far above the exact solution's floor

@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from wingaero.cases import analyze, assign, example, parse_case, read_case_data
+from wingaero.analysis import analyze
+from wingaero.cases import assign, example, parse_case, read_case_data
 from wingaero.engine import Engine
 from wingaero.sweep import parse_vary
 from wingaero.tailor import _constraints, design_map, tailor
@@ -47,8 +48,8 @@ def separately(data, design):
         for key, value in design.items():
             own = assign(own, key, value)
         case = parse_case(own)
-        r = analyze(case, 3)
-        out[c["name"]] = (r["flutter_speed_m_s"], r["divergence_speed_m_s"], case.max_speed)
+        r = analyze(case, 3).wing
+        out[c["name"]] = (r.flutter.speed, r.divergence.speed, case.max_speed)
     return out
 
 
