@@ -140,9 +140,9 @@ def test_following_eigenpairs_finds_what_the_whole_eigenproblem_finds(configurat
     wings = [case.wing(phi, sweep, configuration, shear=shear) for phi in phis for sweep in (0.0, 45.0)]
 
     def results():
-        values = [certified_analysis(wing, case.flow, case.max_speed, warn=False).values for wing in wings]
-        modes = [v["flutter_mode"] for v in values]
-        speeds = np.array([[v[k] or np.nan for k in ("flutter_speed_m_s", "flutter_speed_pk_m_s")] for v in values])
+        points = [certified_analysis(wing, case.flow, case.max_speed, warn=False).flutter for wing in wings]
+        modes = [p.mode for p in points]
+        speeds = np.array([[v or np.nan for v in (p.speed, p.pk_speed)] for p in points])
         return modes, speeds
 
     followed_modes, followed = results()

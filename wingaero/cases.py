@@ -6,14 +6,12 @@ naming the key and what is allowed.
 from dataclasses import dataclass
 from importlib import resources
 import copy
-import math
-import numbers
 import os
 import tomllib
 
 from .aerodynamics import Flow
 from .atmosphere import SEA_LEVEL_SPEED_OF_SOUND, standard_atmosphere
-from .checks import require_choice, require_folder, require_positive
+from .checks import require_choice, require_folder, require_number, require_positive
 from .convergence import DEFAULT_TOLERANCE, START_TERMS
 from .galerkin import Discretization
 from .materials import GRAPHITE_EPOXY, Material, Ply
@@ -61,21 +59,22 @@ def _table(data, where, schema):
     return data
 
 
-def _number(value, name):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise CaseError(f"{name}: must be a finite number (got {value!r})")
-    return float(value)
+def _number(name, value):
+    try:
+        return require_number(name, value)
+    except ValueError as err:
+        raise CaseError(str(err)) from None
 
 
 def _kwargs(data, where, schema, skip=()):
-    return {k: _number(v, f"{where}.{k}") if not isinstance(v, str) else v
+    return {k: _number(f"{where}.{k}", v) if not isinstance(v, str) else v
             for k, v in data.items() if k in schema and k not in skip}
 
 
 def _material(name, materials):
     if name in materials:
         data = _table(materials[name], f"materials.{name}", _MATERIAL)
-        kw = {k: _number(v, f"materials.{name}.{k}") for k, v in data.items()}
+        kw = {k: _number(f"materials.{name}.{k}", v) for k, v in data.items()}
         kw.setdefault("G23", kw["G13"])
         try:
             return Material(**kw)
@@ -105,8 +104,8 @@ def _section(data, materials):
                 raise CaseError(f"section.plies[{i}].material: must be a material name")
             try:
                 stack.append(Ply(_material(ply["material"], materials),
-                                 _number(ply["angle"], f"section.plies[{i}].angle"),
-                                 _number(ply["thickness"], f"section.plies[{i}].thickness")))
+                                 _number(f"section.plies[{i}].angle", ply["angle"]),
+                                 _number(f"section.plies[{i}].thickness", ply["thickness"])))
             except CaseError:
                 raise
             except ValueError as err:
@@ -116,7 +115,7 @@ def _section(data, materials):
             raise CaseError(f"section.transverse_shear: must be true or false (got {shear!r})")
         extra = {k: data[k] for k in ("chordwise",) if k in data}
         if "shear_correction" in data:
-            extra["shear_correction"] = _number(data["shear_correction"], "section.shear_correction")
+            extra["shear_correction"] = _number("section.shear_correction", data["shear_correction"])
         return LaminateSection(tuple(stack), shear, **extra), data.get("warping", "free")
     raise CaseError(f"section.model: must be one of 'beam', 'laminate' (got {model!r})")
 
@@ -145,9 +144,9 @@ def _flow(data):
         raise CaseError("flow.density, flow.altitude: give one of them (the altitude sets the standard density)")
     for key in ("density", "aerodynamic_center", "altitude", "speed_of_sound"):
         if key in kw:
-            kw[key] = _number(kw[key], f"flow.{key}")
+            kw[key] = _number(f"flow.{key}", kw[key])
     if "lift_curve_slope" in kw and not isinstance(kw["lift_curve_slope"], str):
-        kw["lift_curve_slope"] = _number(kw["lift_curve_slope"], "flow.lift_curve_slope")
+        kw["lift_curve_slope"] = _number("flow.lift_curve_slope", kw["lift_curve_slope"])
     altitude = kw.pop("altitude", None)
     air = {}
     if altitude is not None:
@@ -172,7 +171,7 @@ def _stores(stores, where, wing):
             raise CaseError(f"{name}: give exactly one of mass [kg] and mass_ratio (store mass / wing mass)")
         kw = _kwargs(s, name, _STORE, skip=("mass_ratio",))
         if "mass_ratio" in s:
-            ratio = _number(s["mass_ratio"], f"{name}.mass_ratio")
+            ratio = _number(f"{name}.mass_ratio", s["mass_ratio"])
             if not 0 <= ratio <= 1e3:
                 raise CaseError(f"{name}.mass_ratio: must be in [0, 1e3] (got {ratio:g})")
             kw["mass"] = ratio * wing.mass
@@ -240,10 +239,10 @@ def parse_case(data):
         fixed = "terms" in solution
         disc = Discretization(**{"terms": START_TERMS, **{k: v for k, v in solution.items()
                                                           if k in ("terms", "basis", "elements")}})
-        max_speed = _number(solution.get("max_speed", 1000.0), "solution.max_speed")
+        max_speed = _number("solution.max_speed", solution.get("max_speed", 1000.0))
         if not 0 < max_speed <= 1e5:
             raise CaseError(f"solution.max_speed: must be in (0, 1e5] m/s (got {max_speed:g})")
-        tolerance = _number(solution.get("tolerance", DEFAULT_TOLERANCE), "solution.tolerance")
+        tolerance = _number("solution.tolerance", solution.get("tolerance", DEFAULT_TOLERANCE))
         if not 1e-12 <= tolerance <= 0.1:
             raise CaseError(f"solution.tolerance: must be in [1e-12, 0.1] (got {tolerance:g})")
         title = data.get("title", "untitled")

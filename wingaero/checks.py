@@ -3,18 +3,16 @@ import math
 import numbers
 
 
-def _number(name, value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name}: must be a number (got {value!r})")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: must be finite (got {value!r})")
-    return value
+def require_number(name, value):
+    """``value`` as a float; ValueError naming ``name`` unless it is a finite real number (not a bool)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise ValueError(f"{name}: must be a finite number (got {value!r})")
+    return float(value)
 
 
 def require_positive(name, value, allow_zero=False, hi=1e16, lo=0.0):
     """A finite number in (lo, hi] (or [0, hi] with allow_zero); the bounds keep the numerics in range."""
-    value = _number(name, value)
+    value = require_number(name, value)
     too_low = value < lo if lo > 0 else (value < 0 or (value == 0 and not allow_zero))
     if too_low or value > hi:
         low = f"[{lo:g}" if lo > 0 else ("[0" if allow_zero else "(0")
@@ -23,7 +21,7 @@ def require_positive(name, value, allow_zero=False, hi=1e16, lo=0.0):
 
 
 def require_range(name, value, lo, hi, open_=False):
-    value = _number(name, value)
+    value = require_number(name, value)
     inside = lo < value < hi if open_ else lo <= value <= hi
     if not inside:
         brackets = "()" if open_ else "[]"

@@ -31,6 +31,13 @@ FLAGS = {
 }
 
 
+def collect(items, key, shape, dtype=float):
+    """The values of ``key`` (a dict key, or a function of an item) over ``items`` as an array of ``shape``;
+    None (a result that does not exist) becomes NaN."""
+    get = key if callable(key) else (lambda item: item[key])
+    return np.array([np.nan if v is None else v for v in map(get, items)], dtype=dtype).reshape(shape)
+
+
 def variable(name, dims, values, **extra):
     """``(dims, values, attrs)`` of quantity ``name`` for an ``xarray.Dataset``; ``extra`` adds attributes."""
     if name in FLAGS:

@@ -21,7 +21,7 @@ from .cases import CaseError, assign, output_folder, parse_case, read_case_data
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
-from .schema import NONE_BELOW_LIMIT, variable
+from .schema import NONE_BELOW_LIMIT, collect, variable
 
 #: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
 UNITS = {"semispan": "m", "chord": "m", "sweep": "degree", "angle": "degree", "thickness": "m",
@@ -167,17 +167,15 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
                     f"wingaero sweep) over " + " x ".join(f"{v.size} values of {k}" for k, v in varies) + ".")
 
 
-def _nan(x):
-    return np.nan if x is None else x
-
-
 def _dataset(rows, shape, dims, frequencies, names):
     """Variables from the per-point (per-configuration) result dicts."""
     tail = ("configuration",) if names else ()
     full = shape + ((len(names),) if names else ())
 
-    def collect(fn, dtype=float):
-        return np.array([[fn(r) for r in row] for row in rows], dtype=dtype).reshape(full)
+    flat = [r for row in rows for r in row]
+
+    def values(key, dtype=float):
+        return collect(flat, key, full, dtype)
 
     def var(values, units, long_name, **extra):
         return (dims + tail, values, {"units": units, "long_name": long_name, **extra})
@@ -185,12 +183,12 @@ def _dataset(rows, shape, dims, frequencies, names):
     def quantity(name, values, **extra):
         return variable(name, dims + tail, values, **extra)
 
-    speed = collect(lambda r: _nan(r["flutter_speed_m_s"]))
-    divergence = collect(lambda r: _nan(r["divergence_speed_m_s"]))
-    mode = collect(lambda r: r["flutter_mode"] or 0, np.int16)
+    speed = values("flutter_speed_m_s")
+    divergence = values("divergence_speed_m_s")
+    mode = values(lambda r: r["flutter_mode"] or 0, np.int16)
     freq = np.array([[(r["natural_frequencies_hz"] + [np.nan] * frequencies)[:frequencies] for r in row]
                      for row in rows], float).reshape(full + (frequencies,))
-    worst = collect(lambda r: max((x if x is not None else np.inf)
+    worst = values(lambda r: max((x if x is not None else np.inf)
                                   for e in r["discretization_error"].values()
                                   for x in (e if isinstance(e, list) else [e])))
     none = NONE_BELOW_LIMIT
@@ -199,37 +197,37 @@ def _dataset(rows, shape, dims, frequencies, names):
         "natural_frequency": variable("natural_frequency", dims + tail + ("mode",), freq),
         "divergence_speed": quantity("divergence_speed", divergence, comment=none),
         "divergence_dynamic_pressure": quantity("divergence_dynamic_pressure",
-                                                collect(lambda r: _nan(r["divergence_dynamic_pressure_pa"])), comment=none),
+                                                values("divergence_dynamic_pressure_pa"), comment=none),
         "flutter_speed": quantity("flutter_speed", speed, comment=none),
-        "flutter_frequency": quantity("flutter_frequency", collect(lambda r: _nan(r["flutter_frequency_hz"])), comment=none),
+        "flutter_frequency": quantity("flutter_frequency", values("flutter_frequency_hz"), comment=none),
         "flutter_reduced_frequency": quantity("flutter_reduced_frequency",
-                                              collect(lambda r: _nan(r["flutter_reduced_frequency"])), comment=none),
-        "flutter_speed_pk": quantity("flutter_speed_pk", collect(lambda r: _nan(r["flutter_speed_pk_m_s"])), comment=none),
+                                              values("flutter_reduced_frequency"), comment=none),
+        "flutter_speed_pk": quantity("flutter_speed_pk", values("flutter_speed_pk_m_s"), comment=none),
         "flutter_mode": quantity("flutter_mode", mode),
-        "flutter_mode_label": var(collect(lambda r: r["flutter_mode_label"] or "", str), "1",
+        "flutter_mode_label": var(values(lambda r: r["flutter_mode_label"] or "", str), "1",
                                   "name of the critical branch's in-vacuo mode (wingaero.modes; empty: none)"),
         "mode_label": (dims + tail + ("mode",), np.array([[(r["mode_labels"] + [""] * frequencies)[:frequencies]
                                                           for r in row] for row in rows], str).reshape(full + (frequencies,)),
                        {"units": "1", "long_name": "name of the in-vacuo mode (wingaero.modes)"}),
         "has_flutter": quantity("has_flutter", mode > 0),
         "has_divergence": quantity("has_divergence", np.isfinite(divergence)),
-        "flutter_mach": var(collect(lambda r: _nan(r["flutter_mach"])), "1", "flutter Mach number V_F / a",
+        "flutter_mach": var(values("flutter_mach"), "1", "flutter Mach number V_F / a",
                             comment=none),
-        "flutter_equivalent_airspeed": var(collect(lambda r: _nan(r["flutter_equivalent_airspeed_m_s"])), "m s-1",
+        "flutter_equivalent_airspeed": var(values("flutter_equivalent_airspeed_m_s"), "m s-1",
                                            "flutter equivalent airspeed V_F sqrt(rho / 1.225 kg m-3)", comment=none),
-        "divergence_mach": var(collect(lambda r: _nan(r["divergence_mach"])), "1", "divergence Mach number V_D / a",
+        "divergence_mach": var(values("divergence_mach"), "1", "divergence Mach number V_D / a",
                                comment=none),
-        "divergence_equivalent_airspeed": var(collect(lambda r: _nan(r["divergence_equivalent_airspeed_m_s"])), "m s-1",
+        "divergence_equivalent_airspeed": var(values("divergence_equivalent_airspeed_m_s"), "m s-1",
                                               "divergence equivalent airspeed V_D sqrt(rho / 1.225 kg m-3)", comment=none),
-        "air_density": var(collect(lambda r: r["density_kg_m3"]), "kg m-3", "air density of the point"),
-        "speed_of_sound": var(collect(lambda r: r["speed_of_sound_m_s"]), "m s-1", "speed of sound of the point"),
-        "search_limit": var(collect(lambda r: r["flutter_search_limit_m_s"]), "m s-1",
+        "air_density": var(values(lambda r: r["density_kg_m3"]), "kg m-3", "air density of the point"),
+        "speed_of_sound": var(values(lambda r: r["speed_of_sound_m_s"]), "m s-1", "speed of sound of the point"),
+        "search_limit": var(values(lambda r: r["flutter_search_limit_m_s"]), "m s-1",
                             "flutter and divergence search limit (solution.max_speed)"),
         "discretization_error": var(worst, "1", "largest estimated relative discretization error of the point's "
                                     "results (inf: a result found by one discretization only)"),
-        "discretization_terms": var(collect(lambda r: r["discretization"]["terms"], np.int16), "1",
+        "discretization_terms": var(values(lambda r: r["discretization"]["terms"], np.int16), "1",
                                     "polynomial terms per field (per element) of the results"),
-        "discretization_converged": var(collect(lambda r: r["discretization"]["converged"], np.int8), "1",
+        "discretization_converged": var(values(lambda r: r["discretization"]["converged"], np.int8), "1",
                                         "1 where every result met solution.tolerance",
                                         flag_meanings="tolerance_not_met tolerance_met", **flags),
     }

@@ -29,7 +29,7 @@ from .convergence import DEFAULT_TOLERANCE, certified_analysis
 from .datasets import finalize, write
 from .derivatives import flutter_derivatives
 from .engine import Engine, open_engine
-from .schema import NONE_BELOW_LIMIT, variable
+from .schema import NONE_BELOW_LIMIT, collect, variable
 from .sweep import UNITS, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
@@ -165,11 +165,12 @@ def design_map(data, varies, engine=None):
     shape = tuple(v.size for _, v in varies) + (len(names),)
     dims = tuple(dimension(k) for k, _ in varies) + ("configuration",)
 
-    def collect(key, dtype=float):
-        return np.array([[np.nan if p[n][key] is None else p[n][key] for n in names] for p in points],
-                        dtype).reshape(shape)
-    limit = collect("limit")
-    vf, vd = collect("flutter_speed"), collect("divergence_speed")
+    flat = [p[n] for p in points for n in names]
+
+    def values(key, dtype=float):
+        return collect(flat, key, shape, dtype)
+    limit = values("limit")
+    vf, vd = values("flutter_speed"), values("divergence_speed")
     own = np.fmin(np.where(np.isnan(vf), limit, vf), np.where(np.isnan(vd), limit, vd))
     none = NONE_BELOW_LIMIT
     coords = {dimension(k): (dimension(k), v, {"units": UNITS.get(k.split(".")[-1], "1"), "long_name": k,
@@ -178,14 +179,14 @@ def design_map(data, varies, engine=None):
     return xr.Dataset({
         "flutter_speed": variable("flutter_speed", dims, vf, comment=none),
         "divergence_speed": variable("divergence_speed", dims, vd, comment=none),
-        "flutter_mode": variable("flutter_mode", dims, collect("flutter_mode", np.int16)),
+        "flutter_mode": variable("flutter_mode", dims, values("flutter_mode", np.int16)),
         "configuration_margin": (dims, own, {"units": "m s-1", "long_name": "min(V_F, V_D) of each configuration, "
                                  "none counted as the search limit"}),
         "margin": (dims[:-1], own.min(axis=-1), {"units": "m s-1", "long_name": "robust margin: min over "
                    "configurations of min(V_F, V_D)"}),
         "critical_configuration": (dims[:-1], np.argmin(own, axis=-1).astype(np.int16), {
             "units": "1", "long_name": "index along configuration of the configuration that sets the margin"}),
-        "discretization_error": variable("discretization_error", dims, collect("error")),
+        "discretization_error": variable("discretization_error", dims, values("error")),
     }, coords=coords)
 
 

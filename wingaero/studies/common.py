@@ -6,7 +6,7 @@ import numpy as np
 
 from ..engine import Engine
 from ..results import FLUTTER_ERRORS
-from ..schema import variable
+from ..schema import collect, variable
 
 THEORIES = ("transverse shear (R = 81)", "Kirchhoff (R -> 0)")
 
@@ -58,10 +58,6 @@ def _flutter(args):
             "error": r.error.largest(*FLUTTER_ERRORS), "terms": r.discretization.terms, "converged": r.converged}
 
 
-def _collect(results, key, shape, dtype=float):
-    return np.array([r[key] for r in results], dtype=dtype).reshape(shape)
-
-
 def _certification(results, tolerance):
     """Global attributes saying how well a dataset's numbers are converged."""
     return {"discretization_tolerance": tolerance,
@@ -73,16 +69,16 @@ def _certification(results, tolerance):
 def _flutter_variables(results, dims, shape, case):
     b, wh = case.semichord, case.omega_h
     err = max(r["error"] for r in results)
-    speed, omega = _collect(results, "speed", shape), _collect(results, "angular_frequency", shape)
-    mode = _collect(results, "mode", shape, np.int16)
+    speed, omega = collect(results, "speed", shape), collect(results, "angular_frequency", shape)
+    mode = collect(results, "mode", shape, np.int16)
     nan_note = "NaN where has_flutter = 0: no flutter below the search limit"
     cert = {"comment": nan_note, "discretization_error": err}
     return {
         "flutter_speed": variable("flutter_speed", dims, speed, **cert),
-        "flutter_speed_pk": variable("flutter_speed_pk", dims, _collect(results, "pk_speed", shape), **cert),
+        "flutter_speed_pk": variable("flutter_speed_pk", dims, collect(results, "pk_speed", shape), **cert),
         "flutter_angular_frequency": variable("flutter_angular_frequency", dims, omega, **cert),
         "flutter_reduced_frequency": variable("flutter_reduced_frequency", dims,
-                                              _collect(results, "reduced_frequency", shape), **cert),
+                                              collect(results, "reduced_frequency", shape), **cert),
         "flutter_speed_parameter": _var(dims, speed / (b * wh), "1", "lambda_F = V_F / (b omega_h)", **cert),
         "flutter_frequency_parameter": _var(dims, omega / wh, "1", "Omega_F = omega_F / omega_h", **cert),
         "flutter_mode": variable("flutter_mode", dims, mode),

@@ -7,8 +7,9 @@ import xarray as xr
 from ..convergence import certified_pk_sweep
 from ..datasets import finalize
 from ..paper import CONFIGURATIONS, load_paper_case
+from ..schema import collect
 from .calibration import FORMER, UNKNOWNS, paper_case
-from .common import (THEORIES, _certification, _collect, _coord, _divergence, _flutter, _flutter_variables,
+from .common import (THEORIES, _certification, _coord, _divergence, _flutter, _flutter_variables,
                      _frequencies, _paper_parameters, _var, engine_map, ply_angles)
 
 def fig02_divergence(fast=False, engine=None, case=None):
@@ -21,7 +22,7 @@ def fig02_divergence(fast=False, engine=None, case=None):
     sweeps = np.array([-30.0, -15.0, 0.0, 15.0, 30.0])
     grid = [(case, p, s, sh) for p in phis for s in sweeps for sh in (True, False)]
     out = engine_map(engine, _divergence, grid, "Fig. 2")
-    q = _collect(out, "pressure", (phis.size, sweeps.size, 2))
+    q = collect(out, "pressure", (phis.size, sweeps.size, 2))
     q_ref = _divergence((case, 0.0, 0.0, True))["pressure"]
     dims = ("ply_angle", "sweep", "theory")
     speed = np.sqrt(2 * q / case.air_density) / np.cos(np.radians(sweeps))[None, :, None]
@@ -45,7 +46,7 @@ def fig02_divergence(fast=False, engine=None, case=None):
 
 def _frequency_dataset(case, grid, shape, dims, coords, title, summary, engine):
     out = engine_map(engine, _frequencies, grid, title)
-    w = _collect(out, "omega", shape + (3,))
+    w = collect(out, "omega", shape + (3,))
     cert = {"discretization_error": max(o["error"] for o in out)}
     ds = xr.Dataset(
         {"angular_frequency": _var(dims, w, "rad s-1", "natural circular frequency", **cert),
@@ -154,7 +155,7 @@ def fig10_hump(fast=False, engine=None, case=None):
     grid = [(case, p, c, speeds) for p in phis for c in configurations]
     out = engine_map(engine, _damping_curves, grid, "Fig. 10")
     shape = (phis.size, 2, lam.size, 4)
-    re, im = _collect(out, "re", shape), _collect(out, "im", shape)
+    re, im = collect(out, "re", shape), collect(out, "im", shape)
     wh = case.omega_h
     dims = ("ply_angle", "configuration", "speed_parameter", "mode")
     err = {"discretization_error": max(o["error"] for o in out),
@@ -227,10 +228,10 @@ def sensitivity(fast=False, engine=None):
     scale = np.array([c.semichord * c.omega_h for c in cases])[:, None, None]
     dims = ("variant", "ply_angle", "condition")
     ds = xr.Dataset(
-        {"flutter_speed_parameter": _var(dims, _collect(out, "speed", shape) / scale, "1",
+        {"flutter_speed_parameter": _var(dims, collect(out, "speed", shape) / scale, "1",
                                          "lambda_F = V_F / (b omega_h)", comment="NaN: no flutter below the search limit",
                                          discretization_error=max(o["error"] for o in out)),
-         "flutter_mode": _var(dims, _collect(out, "mode", shape, np.int16), "1", "critical branch (0: none)"),
+         "flutter_mode": _var(dims, collect(out, "mode", shape, np.int16), "1", "critical branch (0: none)"),
          "omega_h": _var(("variant",), [c.omega_h for c in cases], "rad s-1", "omega_h of each variant")},
         coords={"variant": _coord("variant", variants, "1", "change to the assumed paper wing"),
                 "ply_angle": _coord("ply_angle", phis, "degree", "paper ply angle phi"),

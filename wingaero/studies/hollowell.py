@@ -22,9 +22,10 @@ from ..aerodynamics import Flow
 from ..convergence import DEFAULT_TOLERANCE, certified_analysis
 from ..datasets import finalize
 from ..materials import Material, Ply
+from ..schema import collect
 from ..section import LaminateSection
 from ..wing import Wing
-from .common import _certification, _collect, _coord, _var, engine_map
+from .common import _certification, _coord, _var, engine_map
 
 SOURCE_PAPER = ("Hollowell, S. J. and Dugundji, J., Aeroelastic Flutter and Divergence of Stiffness Coupled, "
                 "Graphite/Epoxy Cantilevered Plates, J. Aircraft 21(1), 1984, 69-76")
@@ -131,12 +132,9 @@ def _point(args):
     plate = replace(_DEFAULT, **changes)
     wing = plate.wing(layup)
     r = certified_analysis(wing, plate.flow(slope), plate.max_speed, count=MODES, pk_check=False, warn=False)
-
-    def nan(x):
-        return np.nan if x is None else float(x)
     return {"frequency": np.asarray(r.natural_frequencies[:MODES], float),
-            "divergence": nan(r.divergence.speed), "flutter": nan(r.flutter.speed),
-            "flutter_frequency": nan(r.flutter.frequency), "mode": int(r.flutter.mode or 0),
+            "divergence": r.divergence.speed, "flutter": r.flutter.speed,  # None -> NaN in the dataset (schema.collect)
+            "flutter_frequency": r.flutter.frequency, "mode": int(r.flutter.mode or 0),
             "coupling": bending_twist_coupling(wing), "error": r.worst, "terms": r.discretization.terms,
             "converged": r.converged}
 
@@ -161,13 +159,13 @@ def hollowell(fast=False, engine=None):
     def results(rows, d, shape, prefix, what):
         cert = {"comment": none, "discretization_error": max(r["error"] for r in rows)}
         return {
-            f"{prefix}divergence_speed": _var(d, _collect(rows, "divergence", shape), "m s-1",
+            f"{prefix}divergence_speed": _var(d, collect(rows, "divergence", shape), "m s-1",
                                               f"divergence speed{what}", **cert),
-            f"{prefix}flutter_speed": _var(d, _collect(rows, "flutter", shape), "m s-1", f"flutter speed{what}",
+            f"{prefix}flutter_speed": _var(d, collect(rows, "flutter", shape), "m s-1", f"flutter speed{what}",
                                            **cert),
-            f"{prefix}flutter_frequency": _var(d, _collect(rows, "flutter_frequency", shape), "Hz",
+            f"{prefix}flutter_frequency": _var(d, collect(rows, "flutter_frequency", shape), "Hz",
                                                f"flutter frequency{what}", **cert),
-            f"{prefix}flutter_mode": _var(d, _collect(rows, "mode", shape, np.int16), "1",
+            f"{prefix}flutter_mode": _var(d, collect(rows, "mode", shape, np.int16), "1",
                                           f"critical branch, by in-vacuo frequency (0: none){what}"),
         }
 
@@ -176,11 +174,11 @@ def hollowell(fast=False, engine=None):
         return _var(("plate",), values, "m s-1", long_name, source=f"{SOURCE_PAPER}; {SOURCE_THESIS}, {table}; "
                     f"{TRANSCRIPTION}", comment=comment)
 
-    freq = _collect(base, "frequency", ps + (MODES,))[:, 0, :]  # in vacuo: the same for both slopes
+    freq = collect(base, "frequency", ps + (MODES,))[:, 0, :]  # in vacuo: the same for both slopes
     data = {
         "natural_frequency": _var(("plate", "mode"), freq, "Hz", "natural frequency in vacuo (certified)",
                                   discretization_error=max(r["error"] for r in base)),
-        "coupling_stiffness": _var(("plate",), _collect(base, "coupling", ps)[:, 0], "N m2",
+        "coupling_stiffness": _var(("plate",), collect(base, "coupling", ps)[:, 0], "N m2",
                                    "bending-twist coupling K = -2 c D26* of the Kirchhoff-limit beam",
                                    comment="K < 0: wash-in (bending up twists nose up); K > 0: wash-out"),
         **results(base, dims, ps, "", " (certified)"),

@@ -13,8 +13,9 @@ from ..flutter import FlutterSystem
 from ..galerkin import Discretization, GalerkinModel, field_bases
 from ..paper import load_paper_case
 from ..results import FLUTTER_ERRORS
+from ..schema import collect
 from ..vibration import modes
-from .common import THEORIES, _collect, _coord, _paper_parameters, _var, engine_map
+from .common import THEORIES, _coord, _paper_parameters, _var, engine_map
 
 def _check_terms(args):
     case, n, basis, shear = args
@@ -64,21 +65,21 @@ def numerical_checks(fast=False, engine=None, case=None):
     grid = [(case, n, b, s) for n in terms for b in bases for s in (True, False)]
     out = engine_map(engine, _check_terms, grid, "checks")
     shape = (terms.size, 2, 2)
-    gram, cond = _collect(out, "gram", shape), _collect(out, "cond", shape)
-    omega = _collect(out, "omega", shape + (3,))
-    vf, wf = _collect(out, "speed", shape), _collect(out, "angular_frequency", shape)
+    gram, cond = collect(out, "gram", shape), collect(out, "cond", shape)
+    omega = collect(out, "omega", shape + (3,))
+    vf, wf = collect(out, "speed", shape), collect(out, "angular_frequency", shape)
     phis = np.arange(-60.0, 61.0, 30.0 if fast else 15.0)
     sweeps = np.array([0.0, 30.0, 45.0])
     variants = ["downwash", "substitution"]
     am_out = engine_map(engine, _check_apparent_mass, [(case, p, s, v) for p in phis for s in sweeps for v in variants], "apparent mass")
-    am = np.stack([_collect(am_out, k, (phis.size, sweeps.size, 2)) for k in ("speed", "angular_frequency")], -1)
+    am = np.stack([collect(am_out, k, (phis.size, sweeps.size, 2)) for k in ("speed", "angular_frequency")], -1)
     layouts = ["single", "stores"]
     store_terms = np.arange(2, 31, 4 if fast else 2)
     sc = engine_map(engine, _store_convergence, [(case, e, n) for e in layouts for n in store_terms] + [(case, "stores", 30)], "store convergence")
     reference = sc.pop()
     sc_shape = (2, store_terms.size)
-    sc_omega = _collect(sc, "omega", sc_shape + (3,))
-    sc_speed = _collect(sc, "speed", sc_shape)
+    sc_omega = collect(sc, "omega", sc_shape + (3,))
+    sc_speed = collect(sc, "speed", sc_shape)
     k = np.geomspace(1e-3, 10.0, 41 if fast else 161)
     Ce, Cr = theodorsen(k), theodorsen(k, "rational")
     b, wh = case.semichord, case.omega_h
@@ -101,7 +102,7 @@ def numerical_checks(fast=False, engine=None, case=None):
          "apparent_mass_flutter_frequency_parameter": _var(("ply_angle", "sweep", "variant"), am[..., 1] / wh, "1",
                                                            "Omega_F with each swept apparent-mass variant",
                                                            comment=nan_note),
-         "store_case_unknowns": _var(("elements", "store_terms"), _collect(sc, "unknowns", sc_shape), "1",
+         "store_case_unknowns": _var(("elements", "store_terms"), collect(sc, "unknowns", sc_shape), "1",
                                      "Galerkin unknowns (before condensation)"),
          "store_case_angular_frequency": _var(("elements", "store_terms", "mode"), sc_omega, "rad s-1",
                                               "natural circular frequency, paper wing with both stores"),

@@ -9,10 +9,11 @@ from ..exact import ExactWing
 from ..flutter import FlutterSystem
 from ..galerkin import Discretization, GalerkinModel
 from ..materials import GRAPHITE_EPOXY, Ply
+from ..schema import collect
 from ..section import BeamSection, LaminateSection
 from ..vibration import modes
 from ..wing import Store, Wing
-from .common import _certification, _collect, _coord, _var, engine_map
+from .common import _certification, _coord, _var, engine_map
 
 GOLAND = dict(bending_stiffness=9.77e6, torsional_stiffness=0.987e6, mass_per_length=35.71,
               elastic_axis=0.33, center_of_gravity=0.43, pitch_inertia=8.64)
@@ -62,8 +63,8 @@ def goland_convergence(fast=False, engine=None):
     kinds = ["exact", "rational"]
     out = engine_map(engine, _goland_terms, [(n, k) for n in terms for k in kinds], "Goland")
     shape = (terms.size, 2)
-    w = _collect(out, "omega", shape + (5,))
-    speed, omega = _collect(out, "speed", shape), _collect(out, "angular_frequency", shape)
+    w = collect(out, "omega", shape + (5,))
+    speed, omega = collect(out, "speed", shape), collect(out, "angular_frequency", shape)
     ex = ExactWing(goland_wing(), Flow(density=0.0)).natural_frequencies(5)
     flutter_exact = [ExactWing(goland_wing(), Flow(theodorsen=k)).flutter(speed[-1, i], omega[-1, i])
                      for i, k in enumerate(kinds)]
@@ -73,8 +74,8 @@ def goland_convergence(fast=False, engine=None):
                                    comment=note),
          "flutter_speed": _var(("terms", "theodorsen"), speed, "m s-1", "flutter speed, k-method"),
          "flutter_angular_frequency": _var(("terms", "theodorsen"), omega, "rad s-1", "flutter frequency, k-method"),
-         "flutter_speed_pk": _var(("terms", "theodorsen"), _collect(out, "pk_speed", shape), "m s-1", "flutter speed, p-k"),
-         "flutter_angular_frequency_pk": _var(("terms", "theodorsen"), _collect(out, "pk_angular_frequency", shape), "rad s-1", "flutter frequency, p-k"),
+         "flutter_speed_pk": _var(("terms", "theodorsen"), collect(out, "pk_speed", shape), "m s-1", "flutter speed, p-k"),
+         "flutter_angular_frequency_pk": _var(("terms", "theodorsen"), collect(out, "pk_angular_frequency", shape), "rad s-1", "flutter frequency, p-k"),
          "exact_angular_frequency": _var(("mode",), ex, "rad s-1", "natural circular frequency, exact solution"),
          "exact_flutter_speed": _var(("theodorsen",), [f[0] for f in flutter_exact], "m s-1",
                                      "flutter speed, exact solution"),
@@ -125,7 +126,7 @@ def tip_weight(fast=False, engine=None):
     mass_out, conv_out = out[: ratios.size * 2], out[ratios.size * 2:]
 
     def stack(rows, key, shape):
-        return _collect(rows, key, shape)
+        return collect(rows, key, shape)
     ms, cs = (ratios.size, 2), (terms.size, 2)
     ds = xr.Dataset(
         {"angular_frequency": _var(("mass_ratio", "cg_offset", "mode"), stack(mass_out, "omega", ms + (3,)), "rad s-1",
@@ -190,21 +191,21 @@ def interior_stores(fast=False, engine=None):
     shape = (len(INTERIOR_SECTIONS), positions.size)
     dims, dm = ("section", "position"), ("section", "position", "mode")
     ds = xr.Dataset(
-        {"angular_frequency": _var(dm, _collect(out, "omega", shape + (4,)), "rad s-1",
+        {"angular_frequency": _var(dm, collect(out, "omega", shape + (4,)), "rad s-1",
                                    "natural circular frequency, Galerkin (elements, certified)"),
-         "exact_angular_frequency": _var(dm, _collect(out, "exact_omega", shape + (4,)), "rad s-1",
+         "exact_angular_frequency": _var(dm, collect(out, "exact_omega", shape + (4,)), "rad s-1",
                                          "natural circular frequency, exact"),
-         "paper_method_angular_frequency": _var(dm, _collect(out, "paper_omega", shape + (4,)), "rad s-1",
+         "paper_method_angular_frequency": _var(dm, collect(out, "paper_omega", shape + (4,)), "rad s-1",
                                                 "natural circular frequency, single polynomial, 6 terms"),
-         "flutter_speed": _var(dims, _collect(out, "speed", shape), "m s-1", "flutter speed, Galerkin (certified)", comment="NaN: no flutter below the search limit"),
-         "exact_flutter_speed": _var(dims, _collect(out, "exact_speed", shape), "m s-1", "flutter speed, exact", comment="NaN: no flutter below the search limit"),
-         "paper_method_flutter_speed": _var(dims, _collect(out, "paper_speed", shape), "m s-1",
+         "flutter_speed": _var(dims, collect(out, "speed", shape), "m s-1", "flutter speed, Galerkin (certified)", comment="NaN: no flutter below the search limit"),
+         "exact_flutter_speed": _var(dims, collect(out, "exact_speed", shape), "m s-1", "flutter speed, exact", comment="NaN: no flutter below the search limit"),
+         "paper_method_flutter_speed": _var(dims, collect(out, "paper_speed", shape), "m s-1",
                                             "flutter speed, single polynomial, 6 terms", comment="NaN: no flutter below the search limit"),
-         "flutter_angular_frequency": _var(dims, _collect(out, "flutter_omega", shape), "rad s-1",
+         "flutter_angular_frequency": _var(dims, collect(out, "flutter_omega", shape), "rad s-1",
                                            "flutter frequency, Galerkin (certified)", comment="NaN: no flutter below the search limit"),
-         "exact_flutter_angular_frequency": _var(dims, _collect(out, "exact_flutter_omega", shape), "rad s-1",
+         "exact_flutter_angular_frequency": _var(dims, collect(out, "exact_flutter_omega", shape), "rad s-1",
                                                  "flutter frequency, exact", comment="NaN: no flutter below the search limit"),
-         "terms": _var(dims, _collect(out, "terms", shape, np.int16), "1", "terms per field per element used")},
+         "terms": _var(dims, collect(out, "terms", shape, np.int16), "1", "terms per field per element used")},
         coords={"section": _coord("section", list(INTERIOR_SECTIONS), "1", "wing section"),
                 "position": _coord("position", positions, "1", "store station eta = x2 / l"),
                 "mode": _coord("mode", [1, 2, 3, 4], "1", "mode number")})
