@@ -116,3 +116,22 @@ def test_the_book_reads_the_committed_search_rather_than_repeating_it(tmp_path, 
     monkeypatch.setenv("WINGAERO_FAST", "0")
     ds = load_committed("calibration")
     assert ds.attrs["history"] == committed.attrs["history"] and not (tmp_path / "calibration.nc").exists()
+
+
+def test_identification_reads_the_profiles_against_the_rule_fixed_beforehand():
+    """A synthetic mismatch over two unknowns (the others fixed): aspect ratio identified (one value within
+    IDENTIFIED_WITHIN of the best), thickness only partly (two of three)."""
+    import xarray as xr
+    names = list(cal.UNKNOWNS)
+    coords = {n: [cal.UNKNOWNS[n].grid[0]] for n in names}
+    coords["aspect_ratio"], coords["thickness_ratio"] = [4.0, 6.0], [0.02, 0.03, 0.045]
+    mismatch = np.array([[1.0, 1.05, 2.0], [1.5, 1.6, 3.0]])
+    shape = [len(coords[n]) for n in names]
+    order = [names.index("aspect_ratio"), names.index("thickness_ratio")]
+    full = np.moveaxis(mismatch.reshape(2, 3, *([1] * (len(names) - 2))), [0, 1], order).reshape(shape)
+    ds = xr.Dataset({"mismatch": (names, full)}, coords=coords)
+    out = cal.identification(ds)
+    assert cal.IDENTIFIED_WITHIN == 0.10
+    assert out["aspect_ratio"] == ([4.0], 2, "yes")
+    assert out["thickness_ratio"] == ([0.02, 0.03], 3, "partly")
+    assert out["root_warping"][2] == "not varied"

@@ -130,3 +130,20 @@ def test_designs_tied_to_the_tolerance_rank_in_grid_order():
     assert list(_ranked(margin)[:2]) == [1, 2]
     margin[1, 0] = 250.0 * (1 + 10 * TIE)  # a real difference decides
     assert list(_ranked(margin)[:2]) == [2, 1]
+
+
+def test_margin_changes_finds_each_change_of_limiter_and_flags_only_the_large_jumps():
+    """A synthetic one-ply map: configuration 0 limits by flutter (branch 2) up to the third angle, then
+    configuration 1 by divergence (a 10 % drop: a jump), then configuration 1 by flutter branch 3 at a
+    margin 1 % lower (a change, not a jump)."""
+    import xarray as xr
+    from wingaero.studies.tailoring import JUMP, margin_changes
+    margin = np.array([100.0, 100.0, 100.0, 90.0, 90.0, 89.1])
+    critical = np.array([0, 0, 0, 1, 1, 1])
+    mode = np.array([[2, 1], [2, 1], [2, 1], [2, 1], [2, 1], [2, 3]])
+    divergence = np.array([[150.0, 200.0]] * 3 + [[150.0, 90.0]] * 2 + [[150.0, 95.0]])
+    d = ("ply_angle", "configuration")
+    ds = xr.Dataset({"single_margin": ("ply_angle", margin), "single_critical_configuration": ("ply_angle", critical),
+                     "single_flutter_mode": (d, mode), "single_divergence_speed": (d, divergence)})
+    assert JUMP == 0.05
+    assert margin_changes(ds) == [(2, True), (4, False)]

@@ -220,3 +220,27 @@ def baseline_decision(ds):
     better = best < BASELINE_GAIN * assumed and held_best <= held_assumed
     return better, (f"calibration mismatch {best:.3f} against {assumed:.3f} (asked: below {BASELINE_GAIN:g} of it), "
                     f"held-out {held_best:.3f} against {held_assumed:.3f} (asked: not larger)")
+
+
+#: decided before the search: an unknown's value is "near the best" when the best mismatch over all the other
+#: unknowns at that value is within this fraction of the overall best
+IDENTIFIED_WITHIN = 0.10
+
+
+def identification(ds):
+    """How sharply each unknown is identified: name -> (values near the best, values searched, verdict).
+
+    A value is near the best when the smallest mismatch over every other unknown, at that value, is at most
+    (1 + :data:`IDENTIFIED_WITHIN`) times the overall best. Verdict: "yes" when one value is, "partly" when
+    some are, "no" when all are, "not varied" for an unknown with one value on the grid.
+    """
+    names = list(UNKNOWNS)
+    best = float(ds.mismatch.min())
+    out = {}
+    for n in names:
+        profile = ds.mismatch.min([m for m in names if m != n])
+        near = [v for v, m in zip(ds[n].values, profile.values) if m <= (1 + IDENTIFIED_WITHIN) * best]
+        size = ds.sizes[n]
+        verdict = "not varied" if size == 1 else "yes" if len(near) == 1 else "partly" if len(near) < size else "no"
+        out[n] = (near, size, verdict)
+    return out

@@ -16,6 +16,25 @@ from ..paper import CASE_FILE, load_paper_case
 from ..tailor import design_map, tailor
 from .common import _coord, _var
 
+#: decided before the map was drawn: a change of the limiting configuration or branch between neighbouring
+#: angles is a jump (a cliff edge for a design) when the robust margin changes by more than this fraction
+JUMP = 0.05
+
+
+def margin_changes(ds, prefix="single"):
+    """Where the limiting configuration or branch changes along a one-ply map (``{prefix}_*`` of the
+    ``tailoring`` dataset): a list of (index i, jump) for each change between angles i and i + 1, jump True
+    when the robust margin changes there by more than :data:`JUMP` of the larger of the two."""
+    m = ds[f"{prefix}_margin"].values
+    c = ds[f"{prefix}_critical_configuration"].values
+    rows = np.arange(m.size)
+    mode = ds[f"{prefix}_flutter_mode"].values[rows, c]
+    diverges = np.isclose(ds[f"{prefix}_divergence_speed"].values[rows, c], m)
+    limiter = list(zip(c, mode, diverges))
+    return [(i, bool(abs(m[i + 1] - m[i]) > JUMP * max(m[i], m[i + 1])))
+            for i in range(m.size - 1) if limiter[i] != limiter[i + 1]]
+
+
 #: plies of the laminates optimised, and the grid step [deg] of each one's starting map (full, fast)
 LAMINATES = {1: (5.0, 30.0), 2: (10.0, 30.0), 3: (180.0 / 7, 60.0)}
 
