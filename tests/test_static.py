@@ -75,3 +75,16 @@ def test_weight_of_tip_store_and_wing_deflects_the_tip():
 def test_static_response_beyond_divergence_is_an_error(goland):
     with pytest.raises(ValueError, match="speed"):
         static_response(GalerkinModel(goland), Flow(), 300.0, angle_of_attack=0.01)
+
+
+def test_the_shear_wings_fig2_root_is_a_converged_boundary_layer_far_beyond_flight():
+    """The straight shear-deformable paper wing at phi = 30 deg has a real divergence root that settles with the
+    terms (measured: 24 vs 32 terms 2.1e-4; 16 vs 24 5.1 %) with 90-96 % of its strain energy within 5 % of the
+    span of the root, at ~72 km/s: a property of the equations, reported as none below any flight search limit."""
+    from wingaero.paper import load_paper_case
+    from wingaero.studies.figures import divergence_root_study
+    case = load_paper_case()
+    coarse, fine, finest = divergence_root_study(case, 30.0, (16, 24, 32))
+    assert abs(finest.dynamic_pressure / fine.dynamic_pressure - 1) < 1e-3 < abs(fine.dynamic_pressure / coarse.dynamic_pressure - 1)
+    assert all(r.root_layer_share > 0.85 for r in (coarse, fine, finest))
+    assert finest.speed > 50 * case.max_speed

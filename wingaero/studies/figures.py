@@ -1,13 +1,15 @@
 """The paper's Figs. 2-12 as datasets, and the sensitivity of their landmarks to the assumed wing."""
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import xarray as xr
 
 from ..convergence import certified_pk_sweep
 from ..datasets import finalize
+from ..galerkin import Discretization, GalerkinModel
 from ..paper import CONFIGURATIONS, load_paper_case
 from ..schema import collect
+from ..static import divergence_mode, strain_energy_density
 from .calibration import FORMER, UNKNOWNS, paper_case
 from .common import (THEORIES, _certification, _coord, _divergence, _flutter, _flutter_variables,
                      _frequencies, _paper_parameters, _var, engine_map, ply_angles)
@@ -240,3 +242,42 @@ def sensitivity(fast=False, engine=None):
     return finalize(ds, "Sensitivity of the paper's landmarks to the assumed wing",
                     {"baseline": asdict(base), "variants": changes},
                     "Flutter speed parameter and critical branch at four conditions against ply angle, under one-at-a-time changes of the assumed geometry, flow and ply-angle sense of the paper wing.")
+
+
+@dataclass(frozen=True)
+class DivergenceRoot:
+    """The shear-deformable straight wing's divergence root on one discretization (:func:`divergence_root_study`).
+
+    ``dynamic_pressure`` q_n [Pa] and ``speed`` V [m/s] of the root (None: no real positive root);
+    ``root_layer_share``: fraction of its strain energy within ``ROOT_LAYER`` of the span from the root;
+    ``shear_share``: fraction of it in transverse shear.
+    """
+
+    terms: int
+    dynamic_pressure: object
+    speed: object
+    root_layer_share: float
+    shear_share: float
+
+
+#: the spanwise fraction next to the root whose share of the root's strain energy says whether it is a boundary layer
+ROOT_LAYER = 0.05
+
+
+def divergence_root_study(case, phi=30.0, terms=(8, 12, 16, 20, 24, 32)):
+    """The paper's Fig. 2 root of the straight wing at ply angle ``phi`` [deg] against the polynomial terms: where
+    its strain energy sits (the root's boundary layer, transverse shear), and whether it settles. A list of
+    :class:`DivergenceRoot`, one per entry of ``terms``."""
+    out = []
+    for n in terms:
+        model = GalerkinModel(case.wing(phi), Discretization(n))
+        q, shape = divergence_mode(model, case.flow)
+        if q is None:
+            out.append(DivergenceRoot(n, None, None, np.nan, np.nan))
+            continue
+        density = strain_energy_density(model, shape) * model.weights[:, None]
+        u = density.sum(axis=1)
+        out.append(DivergenceRoot(n, q, float(np.sqrt(2 * q / case.air_density)),
+                                  float(u[model.eta < ROOT_LAYER].sum() / u.sum()),
+                                  float(density[:, 3:].sum() / u.sum())))
+    return out
