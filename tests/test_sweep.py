@@ -99,3 +99,23 @@ def test_sensitivities_travel_into_the_dataset():
     ref = flutter_derivatives(assign(data, "section.elastic_axis", 0.33), ["section.elastic_axis"], tolerance=1e-6)
     assert float(var.sel(section_elastic_axis=0.33)) == ref["section.elastic_axis"]["flutter_speed"]
     assert ds.flutter_speed_derivative_section_elastic_axis.attrs["long_name"] == "d(flutter speed) / d(section.elastic_axis)"
+
+
+def test_sensitivity_landmarks_read_a_variant_as_the_assumptions_chapter_states_them():
+    """A synthetic two-variant sensitivity dataset: the largest clean lambda_F, where it is, the smallest
+    Kirchhoff / shear ratio where both flutter, and the ply angles at which branch 3 is critical."""
+    import xarray as xr
+    from wingaero.studies.figures import sensitivity_landmarks
+    conditions = ["clean, R = 81", "clean, Kirchhoff", "tip store, straight", "tip store, 45 deg"]
+    lam = np.array([[[10.0, 11.0, 12.0, 12.0], [12.0, 11.5, 12.5, 13.0], [9.0, 9.0, 9.0, 9.0]],
+                    [[np.nan] * 4, [np.nan] * 4, [np.nan] * 4]])  # variant, ply angle, condition
+    mode = np.array([[[2, 2, 3, 2], [2, 2, 3, 3], [2, 2, 2, 3]], [[0, 0, 0, 0]] * 3])
+    ds = xr.Dataset({"flutter_speed_parameter": (("variant", "ply_angle", "condition"), lam),
+                     "flutter_mode": (("variant", "ply_angle", "condition"), mode)},
+                    coords={"variant": ["baseline", "none"], "ply_angle": [0.0, 10.0, 20.0], "condition": conditions})
+    r = sensitivity_landmarks(ds, "baseline")
+    assert (r.phi_of_max, r.max_lambda) == (10.0, 12.0)
+    assert r.kirchhoff_over_shear_min == pytest.approx(11.5 / 12.0)  # at 10 deg (1.1 at 0, 1 at 20)
+    assert (r.tip_mode3, r.swept_mode3) == ((0.0, 10.0), (10.0, 20.0))
+    none = sensitivity_landmarks(ds, "none")
+    assert np.isnan(none.phi_of_max) and none.tip_mode3 == ()

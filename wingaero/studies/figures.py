@@ -281,3 +281,34 @@ def divergence_root_study(case, phi=30.0, terms=(8, 12, 16, 20, 24, 32)):
                                   float(u[model.eta < ROOT_LAYER].sum() / u.sum()),
                                   float(density[:, 3:].sum() / u.sum())))
     return out
+
+
+@dataclass(frozen=True)
+class SensitivityLandmarks:
+    """The landmarks the paper's claims rest on, re-derived for one variant of the ``sensitivity`` dataset.
+
+    ``phi_of_max``: ply angle [deg] of the largest clean-wing lambda_F (NaN: no flutter at any); ``max_lambda``:
+    that lambda_F; ``kirchhoff_over_shear_min``: the smallest Kirchhoff / shear lambda_F where both flutter;
+    ``tip_mode3``, ``swept_mode3``: ply angles [deg] at which the tip store makes branch 3 critical, straight and
+    swept back 45 deg.
+    """
+
+    phi_of_max: float
+    max_lambda: float
+    kirchhoff_over_shear_min: float
+    tip_mode3: tuple
+    swept_mode3: tuple
+
+
+def sensitivity_landmarks(ds, variant):
+    """:class:`SensitivityLandmarks` of ``variant`` in the ``sensitivity`` dataset ``ds``."""
+    s = ds.sel(variant=variant)
+    clean = s.flutter_speed_parameter.sel(condition="clean, R = 81")
+    kirchhoff = s.flutter_speed_parameter.sel(condition="clean, Kirchhoff")
+    ok = np.isfinite(clean) & np.isfinite(kirchhoff)
+
+    def mode3(condition):
+        return tuple(float(p) for p in s.ply_angle.where(s.flutter_mode.sel(condition=condition) == 3, drop=True).values)
+    return SensitivityLandmarks(float(clean.idxmax("ply_angle")) if np.isfinite(clean).any() else np.nan,
+                                float(clean.max()), float((kirchhoff / clean).where(ok).min()),
+                                mode3("tip store, straight"), mode3("tip store, 45 deg"))
