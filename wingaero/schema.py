@@ -31,11 +31,16 @@ FLAGS = {
 }
 
 
+def missing_as_nan(x):
+    """A result for a Dataset: NaN for None (does not exist below the search limit), else ``x``."""
+    return np.nan if x is None else x
+
+
 def collect(items, key, shape, dtype=float):
     """The values of ``key`` (a dict key, or a function of an item) over ``items`` as an array of ``shape``;
     None (a result that does not exist) becomes NaN."""
     get = key if callable(key) else (lambda item: item[key])
-    return np.array([np.nan if v is None else v for v in map(get, items)], dtype=dtype).reshape(shape)
+    return np.array([missing_as_nan(v) for v in map(get, items)], dtype=dtype).reshape(shape)
 
 
 def variable(name, dims, values, **extra):

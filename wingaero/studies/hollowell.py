@@ -22,7 +22,7 @@ from ..aerodynamics import Flow
 from ..convergence import DEFAULT_TOLERANCE, certified_analysis
 from ..datasets import finalize
 from ..materials import Material, Ply
-from ..schema import collect
+from ..schema import collect, missing_as_nan
 from ..section import LaminateSection
 from ..wing import Wing
 from .common import _certification, _coord, _var, engine_map
@@ -133,8 +133,8 @@ def _point(args):
     wing = plate.wing(layup)
     r = certified_analysis(wing, plate.flow(slope), plate.max_speed, count=MODES, pk_check=False, warn=False)
     return {"frequency": np.asarray(r.natural_frequencies[:MODES], float),
-            "divergence": r.divergence.speed, "flutter": r.flutter.speed,  # None -> NaN in the dataset (schema.collect)
-            "flutter_frequency": r.flutter.frequency, "mode": int(r.flutter.mode or 0),
+            "divergence": missing_as_nan(r.divergence.speed), "flutter": missing_as_nan(r.flutter.speed),
+            "flutter_frequency": missing_as_nan(r.flutter.frequency), "mode": int(r.flutter.mode or 0),
             "coupling": bending_twist_coupling(wing), "error": r.worst, "terms": r.discretization.terms,
             "converged": r.converged}
 
