@@ -31,7 +31,14 @@ launch_buttons:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc          # the API reference (book/20-api.md) from the package's docstrings
+    - sphinx.ext.napoleon         # which are numpydoc
   config:
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    autodoc_member_order: bysource
+    autodoc_preserve_defaults: true   # signatures show `tolerance=DEFAULT_TOLERANCE`, not a repr or a path
+    autodoc_typehints: none           # the types are in the docstrings; `float | None` in a signature reads as a table
     numfig: true
     numfig_format:                # the book's own figures, never to be read as the paper's "Fig. N"
       figure: "Figure %s"

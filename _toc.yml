@@ -30,4 +30,5 @@ parts:
   - caption: Reference
     chapters:
       - file: book/19-datasets
+      - file: book/20-api
       - file: book/15-references

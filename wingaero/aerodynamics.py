@@ -19,8 +19,28 @@ MOTIONS = ("h", "h1", "theta", "theta1")
 def theodorsen(k, kind="exact"):
     """Theodorsen's function C(k) = F + iG.
 
-    ``exact``: H1(k) / (H1(k) + i H0(k)) with Hankel functions of the second kind;
-    ``rational``: the paper's Eq. (18). Both return exactly 1 at k = 0 (steady flow).
+    Parameters
+    ----------
+    k : float or array_like
+        Reduced frequency k = ω b / U [-], finite and ≥ 0.
+    kind : {"exact", "rational"}
+        ``"exact"``: H₁(k) / (H₁(k) + i H₀(k)) with Hankel functions of the second kind;
+        ``"rational"``: the paper's rational approximation, Eq. (18). Both are exactly 1 at
+        k = 0 (steady flow).
+
+    Returns
+    -------
+    complex or numpy.ndarray
+        C(k) [-], of the shape of ``k``.
+
+    Raises
+    ------
+    ValueError
+        When ``k`` is negative or not finite, or ``kind`` is neither choice.
+
+    References
+    ----------
+    Theodorsen (1935); Gern and Librescu (2000), Eq. (18).
     """
     require_choice("flow.theodorsen", kind, ("exact", "rational"))
     k = np.asarray(k, dtype=float)
@@ -45,14 +65,32 @@ class Flow:
 
     Parameters
     ----------
-    density : float  air density rho [kg/m^3]; 0 gives vacuum
-    lift_curve_slope : "2pi" | "finite-span" | float | callable(eta) [1/rad]
-        "finite-span" is a0 = 2 pi AR / (AR + 4 cos Lambda) (Eq. 12)
-    theodorsen : "exact" | "rational"
-    aerodynamic_center : float  chord fraction from the leading edge (0.25)
-    swept_apparent_mass : "downwash" | "substitution"  the M_theta theta' term (book, "Sweep")
-    prandtl_glauert_mach : float  normal Mach number M_n = V cos(Lambda) / a at which the lift-curve
-        slope is a0 / sqrt(1 - M_n^2) (Prandtl-Glauert) [-]; 0 (default): incompressible, a0 itself
+    density : float
+        Air density ρ [kg/m³], in [0, 1e4]; 0 gives vacuum.
+    lift_curve_slope : {"2pi", "finite-span"} or float or callable
+        a₀ [1/rad]: 2π, the finite-span a₀ = 2π AR / (AR + 4 cos Λ) (the paper's Eq. 12), a
+        number in (0, 4π), or a function of η.
+    theodorsen : {"exact", "rational"}
+        Theodorsen's function, see :func:`theodorsen`.
+    aerodynamic_center : float
+        Chord fraction from the leading edge [-] (0.25).
+    swept_apparent_mass : {"downwash", "substitution"}
+        The apparent-mass term in θ′ of the swept strip (book, chapter "Derivation", section
+        "Unsteady strip theory with sweep").
+    prandtl_glauert_mach : float
+        Normal Mach number M_n = V cos Λ / a [-] at which the lift-curve slope is
+        a₀ / √(1 − M_n²); 0 (default) is incompressible, a₀ itself.
+
+    Raises
+    ------
+    ValueError
+        When a field is outside its range; the message names the case-file key
+        (``flow.density`` and so on).
+
+    References
+    ----------
+    Barmby, Cunningham and Garrick (1951) and Yates (1966) for the strip theory of swept
+    wings; Gern and Librescu (2000), Eqs. (12) and (15)–(18).
     """
 
     density: float = 1.225
@@ -147,9 +185,24 @@ def strip_coefficients(k, a, e, d, sweep, C, apparent_mass="downwash"):
 class StripTheory:
     """Unsteady strip-theory load matrices of a Galerkin model on coordinates q = T a.
 
-    ``matrix(k)`` returns A(k) with generalized aerodynamic force omega^2 A(k) a,
-    so that flutter is K a = omega^2 (M + A(k)) a (Eq. 20). Store aerodynamics
-    are neglected, as in the paper.
+    :meth:`matrix` returns A(k) with generalized aerodynamic force ω² A(k) a, so that flutter
+    is K a = ω² (M + A(k)) a (the paper's Eq. 20). Store aerodynamics are neglected, as in
+    the paper.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices.
+    flow : Flow
+        Free stream and aerodynamic model.
+    T : numpy.ndarray, optional
+        The reduction q = T a (:meth:`~wingaero.galerkin.GalerkinModel.reduction`); the
+        identity by default.
+
+    References
+    ----------
+    Barmby, Cunningham and Garrick (1951), as coded by Yates (1966); Gern and Librescu
+    (2000), Eqs. (15)–(20).
     """
 
     def __init__(self, model, flow, T=None):

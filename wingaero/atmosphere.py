@@ -48,12 +48,24 @@ def standard_atmosphere(altitude):
 
     Parameters
     ----------
-    altitude : float or array_like  geopotential altitude H [m], in :data:`ALTITUDE_RANGE`
+    altitude : float or array_like
+        Geopotential altitude H [m], in [−5000, 84852] (:data:`ALTITUDE_RANGE`); below sea
+        level the troposphere's gradient is continued.
 
     Returns
     -------
-    dict of ndarray (float for a float input)
-        ``temperature`` [K], ``pressure`` [Pa], ``density`` [kg m-3], ``speed_of_sound`` [m s-1]
+    dict
+        ``temperature`` [K], ``pressure`` [Pa], ``density`` [kg/m³] and ``speed_of_sound``
+        [m/s]; floats for a float ``altitude``, arrays of its shape otherwise.
+
+    Raises
+    ------
+    ValueError
+        When an altitude is outside the range or not finite (``flow.altitude``).
+
+    References
+    ----------
+    U.S. Standard Atmosphere, 1976 (NOAA, NASA and USAF), its layers below 84.852 km.
     """
     H = np.asarray(altitude, float)
     lo, hi = ALTITUDE_RANGE
@@ -75,9 +87,23 @@ def standard_atmosphere(altitude):
 
 #: sea-level density [kg m-3] and speed of sound [m s-1] of the standard, the references of EAS and Mach
 SEA_LEVEL_DENSITY = 1.225  # the standard's rho_0 as tabulated (p0 / (R T0) = 1.2249992)
+#: sea-level speed of sound of the standard [m s-1], 340.294 m/s to the standard's digits
 SEA_LEVEL_SPEED_OF_SOUND = standard_atmosphere(0.0)["speed_of_sound"]
 
 
 def equivalent_airspeed(speed, density):
-    """The equivalent airspeed V sqrt(rho / rho_0) [m/s] of a true airspeed ``speed`` [m/s] at ``density`` [kg m-3]."""
+    """The equivalent airspeed V √(ρ / ρ₀) of a true airspeed.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        True airspeed V [m/s].
+    density : float or array_like
+        Air density ρ [kg/m³].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Equivalent airspeed [m/s], ρ₀ = 1.225 kg/m³ the standard's sea-level density.
+    """
     return speed * np.sqrt(density / SEA_LEVEL_DENSITY)

@@ -34,6 +34,27 @@ CONTEXT = ("shear_thickness",)
 
 @dataclass(frozen=True)
 class Claim:
+    """One of the paper's claims and the criterion that decides it.
+
+    Parameters
+    ----------
+    name : str
+        A short identifier (stable: the JSON of ``wingaero claims`` carries it).
+    claim : str
+        The paper's statement, in its words.
+    figure : str
+        The paper's figure it concerns (``"6"``, ``"8-9"``, ...).
+    criterion : str
+        How it is decided, in words, written before the numbers.
+    decide : callable
+        The figure datasets (a :class:`Selection`) to (deciding number as text, verdict),
+        the verdict one of :data:`VERDICTS`.
+
+    References
+    ----------
+    Gern and Librescu (2000), sections "Numerical Illustrations" and "Conclusions".
+    """
+
     name: str
     claim: str
     figure: str
@@ -70,7 +91,19 @@ def ply(d, name, figure):
 
 
 def onset(delta):
-    """Lowest speed parameter at which ``delta`` (along ``speed_parameter``) turns from < 0 to >= 0; inf if never."""
+    """Flutter onset on a damping curve: where the damping first turns from negative to non-negative.
+
+    Parameters
+    ----------
+    delta : xarray.DataArray
+        Damping [-] along the dimension ``speed_parameter`` (λ = V / (b ω_h) [-]).
+
+    Returns
+    -------
+    float
+        The lowest speed parameter at which ``delta`` turns from < 0 to ≥ 0 (the first grid
+        value past the crossing); ``numpy.inf`` when it never does.
+    """
     d = np.asarray(delta)
     up = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
     return float(delta.speed_parameter[up[0] + 1]) if up.size else np.inf
@@ -99,7 +132,18 @@ def _share_verdict(share, partly=0.5):
 
 
 def bands(mask):
-    """Runs of consecutive ply angles (on the dataset's grid) where ``mask`` holds: [(first, last), ...]."""
+    """Runs of consecutive ply angles (on the dataset's grid) where a condition holds.
+
+    Parameters
+    ----------
+    mask : xarray.DataArray
+        Booleans along the dimension ``ply_angle`` [deg].
+
+    Returns
+    -------
+    list of (float, float)
+        (first, last) ply angle [deg] of each run, in ascending order.
+    """
     return runs(mask.ply_angle.values, mask.values)
 
 
@@ -335,19 +379,43 @@ SYMBOLS = {r"\blambda_F\b": "λ_F", r"\bOmega_F\b": "Ω_F", r"\bLambda\b": "Λ",
 
 
 def as_symbols(text):
-    """``text`` (a claim, criterion or number) with Greek letters and degree signs for its ASCII names."""
+    """A claim's, criterion's or number's text with symbols for its ASCII names.
+
+    Parameters
+    ----------
+    text : str
+        Text that spells ``phi``, ``lambda_F``, ``deg`` and so on.
+
+    Returns
+    -------
+    str
+        The same text with Greek letters, subscripts and degree signs (φ, λ_F, °).
+    """
     for pattern, symbol in SYMBOLS.items():
         text = re.sub(pattern, symbol, text)
     return text
 
 
 def evaluate(datasets):
-    """The claims table: a list of dicts with keys claim, figure, criterion, number, verdict (and name).
+    """The claims table: every claim decided on the figure datasets.
 
     ``number`` is decided on the figure's ply-angle range (:data:`PLY_RANGES`), which it names;
-    ``number_all`` and ``verdict_all`` apply the same criterion to every ply angle the datasets hold
-    (-90 to 90 deg), for the reader to see what happens outside the range; the verdict stays the
-    range's, as the criterion is written."""
+    ``number_all`` and ``verdict_all`` apply the same criterion to every ply angle the datasets
+    hold (−90 to 90°), for the reader to see what happens outside the range; the verdict stays
+    the range's, as the criterion is written.
+
+    Parameters
+    ----------
+    datasets : dict
+        Dataset name to :class:`xarray.Dataset`, as :func:`load_datasets` returns them.
+
+    Returns
+    -------
+    list of dict
+        One per claim, with the keys of ``wingaero claims --json``: ``name``, ``claim``,
+        ``figure``, ``criterion``, ``number``, ``verdict``, ``ply_angles``, ``number_all``,
+        ``verdict_all``, ``ply_angles_all``.
+    """
     everywhere = {figure: (-90, 90) for figure in PLY_RANGES}
     rows = []
     for c in CLAIMS:
@@ -363,7 +431,18 @@ def evaluate(datasets):
 
 
 def load_datasets(directory=None):
-    """The figure datasets from the data directory (computed first where missing)."""
+    """The figure datasets the claims read, from the data directory.
+
+    Parameters
+    ----------
+    directory : path-like, optional
+        The data directory; :func:`wingaero.datasets.data_dir` by default.
+
+    Returns
+    -------
+    dict
+        Dataset name to :class:`xarray.Dataset` (computed first where missing).
+    """
     from .reproduce import load, load_committed
     return {**{name: load(name, directory) for name in DATASETS},
             **{name: load_committed(name, directory) for name in CONTEXT}}

@@ -24,8 +24,15 @@ def in_checkout():
 
 
 def data_dir():
-    """Where datasets are read and written: $WINGAERO_DATA; else, running from a checkout, its data/;
-    else ./data of the working directory. Never inside an installed package."""
+    """Where datasets are read and written.
+
+    Returns
+    -------
+    pathlib.Path
+        The environment variable ``WINGAERO_DATA`` when set; else, running from a checkout,
+        its ``data/``; else ``./data`` of the working directory. Never inside an installed
+        package.
+    """
     if os.environ.get("WINGAERO_DATA"):
         return Path(os.environ["WINGAERO_DATA"])
     return ROOT / "data" if in_checkout() else Path.cwd() / "data"
@@ -46,7 +53,30 @@ def git_commit():
 
 
 def finalize(ds, title, parameters, summary):
-    """Add CF-1.11 global attributes, a one-paragraph ``summary`` and the case parameters (as a JSON string)."""
+    """Add CF-1.11 global attributes, a one-paragraph summary and the case parameters.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset; every variable and coordinate must carry ``units`` and ``long_name``.
+    title : str
+        Its ``title`` attribute.
+    parameters : dict
+        The inputs, stored as a JSON string in the attribute ``parameters``.
+    summary : str
+        One paragraph on what the dataset holds.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``ds`` with ``Conventions``, ``title``, ``source``, ``history``, ``references``,
+        ``summary`` and ``parameters``.
+
+    Raises
+    ------
+    ValueError
+        When the summary is empty or a variable lacks ``units`` or ``long_name``.
+    """
     if not summary.strip():
         raise ValueError(f"dataset {title!r}: the summary is empty")
     for name, var in {**ds.data_vars, **ds.coords}.items():
@@ -63,7 +93,17 @@ def finalize(ds, title, parameters, summary):
 
 
 def write(ds, name, directory=None):
-    """Write ``ds`` to ``<directory>/<name>.nc`` atomically (temporary file, then rename)."""
+    """Write a dataset to ``<directory>/<name>.nc`` atomically (a temporary file, then a rename).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset (:func:`finalize` d), written compressed with h5netcdf.
+    name : str
+        The dataset's name, the file's stem.
+    directory : path-like, optional
+        The folder, created when missing; :func:`data_dir` by default.
+    """
     directory = Path(directory) if directory is not None else data_dir()
     directory.mkdir(parents=True, exist_ok=True)
     target = directory / f"{name}.nc"
@@ -83,6 +123,20 @@ def write(ds, name, directory=None):
 
 
 def read(name, directory=None):
+    """Read dataset ``name`` into memory.
+
+    Parameters
+    ----------
+    name : str
+        The dataset's name.
+    directory : path-like, optional
+        The folder; :func:`data_dir` by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The loaded dataset (the file is closed).
+    """
     directory = Path(directory) if directory is not None else data_dir()
     with xr.open_dataset(directory / f"{name}.nc", engine="h5netcdf") as ds:
         return ds.load()
@@ -96,9 +150,20 @@ FLOOR = 1e-3
 def largest_change(new, reference):
     """Largest elementwise relative difference of every numeric variable at the coordinates both share.
 
-    Each element is compared with its own magnitude, |x - y| / max(|y|, FLOOR * max|y|):
-    relative everywhere except for elements below ``FLOOR`` of the variable's largest
-    magnitude (a damping crossing zero), where the floor takes over. NaN must match NaN.
+    Each element is compared with its own magnitude, ``abs(x - y) / max(abs(y), FLOOR * max(abs(y)))``:
+    relative everywhere except for elements below :data:`FLOOR` of the variable's largest
+    magnitude (a damping crossing zero), where the floor takes over. A missing value must
+    match a missing value.
+
+    Parameters
+    ----------
+    new, reference : xarray.Dataset
+        The datasets compared (a recomputed one and the committed file).
+
+    Returns
+    -------
+    dict
+        Variable name to its largest relative difference [-].
     """
     shared = {d: np.intersect1d(new[d].values, reference[d].values) for d in new.dims if d in reference.dims}
     a, b = new.sel(shared), reference.sel(shared)

@@ -50,13 +50,42 @@ def _matrices(system, model, flow):
 
 
 def flutter_derivatives(data, keys, configuration=None, tolerance=1e-8, max_speed=None, result=None):
-    """d(flutter speed)/dp [m/s per unit] and d(flutter frequency)/dp [Hz per unit] for each ``key``.
+    """Derivatives of the flutter speed and frequency with respect to case-file numbers.
 
-    ``data``: a case file's dictionary; ``configuration``: the name of one of its
-    ``[[configurations]]`` (default: the case's own wing). Returns {key: {"flutter_speed",
-    "flutter_frequency", "method"}} with method "implicit function" or "central difference"
-    (keys that move element breaks), or None when the wing does not flutter below the limit.
-    ``result``: the point's certified flutter analysis, when already computed.
+    By the implicit-function theorem on the flutter eigenproblem at the certified flutter
+    point; a key that moves the element breaks (a store's station) by central differences of
+    the certified flutter point.
+
+    Parameters
+    ----------
+    data : dict
+        A case file's dictionary.
+    keys : sequence of str
+        Dotted case-file keys p (``section.plies.0.angle``, ``stores.0.mass``, ...).
+    configuration : str, optional
+        The name of one of the case's ``[[configurations]]``; the case's own wing by default.
+    tolerance : float
+        Certification tolerance of the flutter point [-].
+    max_speed : float, optional
+        Search limit [m/s]; ``solution.max_speed`` by default.
+    result : optional
+        The point's certified flutter analysis, when already computed.
+
+    Returns
+    -------
+    dict or None
+        Key to ``{"flutter_speed": dV/dp [m/s per unit of p], "flutter_frequency": df/dp
+        [Hz per unit of p], "method": "implicit function" or "central difference"}``; None
+        when the wing does not flutter below the limit.
+
+    Raises
+    ------
+    ValueError
+        When a key is not a number of the case.
+
+    References
+    ----------
+    The book's chapter "Derivation", section "Sensitivities".
     """
     case, wing = _wing(data, configuration)
     limit = case.max_speed if max_speed is None else max_speed

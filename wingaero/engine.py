@@ -62,8 +62,22 @@ def _single_threaded_blas():
 
 
 class Engine:
-    """``map(func, items)`` = ``[func(i) for i in items]``, on ``jobs`` local processes (default: every
-    core) or, given a ``client``, on a dask.distributed cluster. A progress bar shows on a terminal."""
+    """Where grid points run: ``map(func, items)`` is ``[func(i) for i in items]``, in parallel.
+
+    A progress bar shows on a terminal. The results are the same on every engine.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        Local worker processes, ≥ 1; every core by default. Each runs one BLAS thread.
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster instead.
+
+    Raises
+    ------
+    ValueError
+        When ``jobs`` is not an integer ≥ 1.
+    """
 
     def __init__(self, jobs=None, client=None):
         if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
@@ -76,6 +90,22 @@ class Engine:
         return f"Engine({where})"
 
     def map(self, func, items, desc=None):
+        """``[func(i) for i in items]``, in the order of ``items``.
+
+        Parameters
+        ----------
+        func : callable
+            A module-level function (it is pickled to the workers).
+        items : iterable
+            Its arguments, one per call.
+        desc : str, optional
+            The progress bar's label.
+
+        Returns
+        -------
+        list
+            The results, in the order of ``items``.
+        """
         items = list(items)
         if self.client is not None:
             return self.client.gather(self.client.map(func, items, pure=False))
@@ -91,8 +121,18 @@ class Engine:
 def open_engine(jobs=None, dask=None):
     """An :class:`Engine` for the duration of a ``with`` block.
 
-    ``dask``: None (local processes), ``"local"`` (a LocalCluster of ``jobs`` or 2 single-threaded
-    workers) or a scheduler address. The client and any cluster opened here are closed on exit.
+    Parameters
+    ----------
+    jobs : int, optional
+        Local processes (or LocalCluster workers).
+    dask : str, optional
+        None (local processes), ``"local"`` (a LocalCluster of ``jobs`` or 2 single-threaded
+        workers) or a scheduler address.
+
+    Yields
+    ------
+    Engine
+        The engine; the client and any cluster opened here are closed on exit.
     """
     if dask is None:
         yield Engine(jobs)

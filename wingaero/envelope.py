@@ -18,17 +18,30 @@ from .sweep import grid_cases, parse_values, sweep
 
 
 def envelope(data, altitudes, engine=None):
-    """The flutter and divergence boundaries of the case dictionary ``data`` at ``altitudes`` [m], a CF dataset.
+    """The flutter and divergence boundaries of a case against altitude.
+
+    A ``flow.density`` of the case is dropped: the standard atmosphere sets the density and
+    the speed of sound at each altitude.
 
     Parameters
     ----------
-    data : dict  the case file's dictionary
-    altitudes : array_like  geopotential altitudes [m] of the 1976 standard atmosphere
+    data : dict
+        The case file's dictionary.
+    altitudes : array_like
+        Geopotential altitudes [m] of the 1976 standard atmosphere, in [−5000, 84852].
     engine : wingaero.engine.Engine, optional
+        Where the points run.
 
     Returns
     -------
-    xarray.Dataset  dimension ``flow_altitude``; the variables of :func:`wingaero.sweep.sweep`
+    xarray.Dataset
+        CF-1.11, dimension ``flow_altitude``; the variables of :func:`wingaero.sweep.sweep`
+        (true airspeed [m/s], ``flutter_equivalent_airspeed`` [m/s], ``flutter_mach`` [-], ...).
+
+    Raises
+    ------
+    wingaero.cases.CaseError
+        When an altitude or the case is invalid.
     """
     data = copy.deepcopy(data)
     data.setdefault("flow", {}).pop("density", None)

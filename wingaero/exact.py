@@ -34,13 +34,29 @@ FIELDS, SLOPES = ("h", "theta", "f2", "g2"), ("h1", "theta1", "f21", "g21")
 
 
 class ExactWing:
-    """A uniform unswept wing with stores at any stations, solved exactly.
+    """A uniform unswept wing with stores at any stations, solved exactly (transfer matrices).
 
     Parameters
     ----------
-    wing : Wing  with a BeamSection (no warping stiffness) or a shear-deformable
-        LaminateSection; sweep 0; stores anywhere on (0, 1]
-    flow : Flow  (lift-curve slope a number or "2pi"; quarter-chord AC by default)
+    wing : Wing
+        With a :class:`~wingaero.section.BeamSection` (no warping stiffness) or a
+        shear-deformable :class:`~wingaero.section.LaminateSection`; sweep 0; stores anywhere
+        on (0, 1].
+    flow : Flow
+        Lift-curve slope a number or ``"2pi"`` (constant along the span); quarter-chord
+        aerodynamic centre by default.
+
+    Raises
+    ------
+    ValueError
+        When the wing or the flow is outside what the exact solution covers (warping
+        stiffness, a Kirchhoff laminate, sweep, a spanwise-varying slope); the message names
+        the key.
+
+    References
+    ----------
+    Goland (1945) and Goland and Luke (1948) for the beam with tip weights; Runyan and Watkins
+    (1950) for a mass anywhere on the span.
     """
 
     def __init__(self, wing, flow=Flow()):
@@ -115,8 +131,20 @@ class ExactWing:
         return H, free, np.eye(8, dtype=complex), [4, 5]  # z is already (y | sigma); stores act on h, theta
 
     def determinant(self, omega, k=None):
-        """Tip-condition determinant at circular frequency ``omega`` and reduced frequency ``k``,
-        divided by a positive factor (exact zeros and phase)."""
+        """The tip-condition determinant, divided by a positive factor (exact zeros and phase).
+
+        Parameters
+        ----------
+        omega : float
+            Circular frequency ω [rad/s].
+        k : float, optional
+            Reduced frequency ω b / V [-]; None in vacuo.
+
+        Returns
+        -------
+        float or complex
+            The determinant, real in vacuo.
+        """
         w2 = omega**2
         A2 = self.mass + self._loads(k)
         H, free, G, force_rows = (self._beam if self.beam else self._plate)(w2, A2)
@@ -154,7 +182,22 @@ class ExactWing:
         return np.concatenate([s, s * l / np.diag(self.P)])
 
     def natural_frequencies(self, count=5, omega_max=None, points=1000):
-        """In-vacuo circular frequencies [rad/s] from sign changes of the real determinant."""
+        """In-vacuo circular frequencies from sign changes of the real determinant.
+
+        Parameters
+        ----------
+        count : int
+            Number of frequencies, lowest first.
+        omega_max : float, optional
+            Upper end of the search [rad/s]; by default safely above the lowest ``count`` modes.
+        points : int
+            Grid points of the sign-change search.
+
+        Returns
+        -------
+        numpy.ndarray
+            Circular frequencies [rad/s], each refined by Brent's method.
+        """
         if omega_max is None:
             omega_max = self._frequency_scale(count)
         grid = np.linspace(1e-6 * omega_max, omega_max, points)
@@ -177,11 +220,31 @@ class ExactWing:
         return 40 * np.sqrt(GJ / I) / l + 20 * np.sqrt(EI / (m * l**4)) * (count + 1) ** 2
 
     def flutter(self, speed_guess, omega_guess, tol=1e-12):
-        """Flutter speed [m/s] and circular frequency [rad/s]: the real root of the complex determinant.
+        """The flutter point: the real root of the complex determinant.
 
-        Newton-type solution (MINPACK hybrd) of Re D = Im D = 0 in (V, omega),
-        started from a guess (e.g. the Galerkin result); converged to ``tol``
-        relative in both unknowns. Raises RuntimeError when it does not converge.
+        Newton-type solution (MINPACK hybrd) of Re D = Im D = 0 in (V, ω), started from a guess
+        (the Galerkin result, say).
+
+        Parameters
+        ----------
+        speed_guess : float
+            Starting speed [m/s].
+        omega_guess : float
+            Starting circular frequency [rad/s].
+        tol : float
+            Relative tolerance in both unknowns.
+
+        Returns
+        -------
+        speed : float
+            Flutter speed V [m/s].
+        omega : float
+            Flutter circular frequency ω [rad/s].
+
+        Raises
+        ------
+        RuntimeError
+            When the iteration does not converge.
         """
         def residual(x):
             V, w = x[0] * speed_guess, x[1] * omega_guess

@@ -221,7 +221,8 @@ def field_bases(wing, discretization):
     return {f: _elementwise(tuple(breaks), r, cont[f], n) for f, r in root_orders(wing).items()}
 
 
-#: above this Gram condition results lose digits (warning); above REFUSE, they are noise.
+#: above the Gram condition number WARN_CONDITION (1e11) results lose digits (a warning); above
+#: REFUSE_CONDITION (1e14) they are noise (an error)
 WARN_CONDITION, REFUSE_CONDITION = 1e11, 1e14
 
 
@@ -231,11 +232,24 @@ class Discretization:
 
     Parameters
     ----------
-    terms : int  polynomial terms per field on each element (1-40)
-    basis : "legendre" | "monomial"  the single polynomial's basis; "monomial" is the
-        paper's eta^j and needs ``elements = "single"``
-    elements : "stores" | "single"  split the span at every store station (default), or
-        the paper's single polynomial over the whole span
+    terms : int
+        Polynomial terms per field on each element, 1 to 40.
+    basis : {"legendre", "monomial"}
+        The single polynomial's basis; ``"monomial"`` is the paper's ηʲ and needs
+        ``elements="single"``.
+    elements : {"stores", "single"}
+        Split the span at every store station (default, exponential convergence), or the
+        paper's single polynomial over the whole span.
+
+    Raises
+    ------
+    ValueError
+        When a field is outside its range or the monomial basis is asked with elements; the
+        message names the case-file key (``solution.terms`` and so on).
+
+    References
+    ----------
+    Gern and Librescu (2000), Eq. (11), the extended Galerkin method.
     """
 
     terms: int = 8
@@ -255,14 +269,38 @@ class Discretization:
 
 
 class GalerkinModel:
-    """Stiffness and mass matrices of a wing, and the state operator N(eta).
+    """Stiffness and mass matrices of a wing, and the state operator N(η).
+
+    Parameters
+    ----------
+    wing : Wing
+        The wing, with its stores.
+    discretization : Discretization
+        Terms, basis and element layout.
 
     Attributes
     ----------
-    K, M : ndarray  stiffness [N m] and mass [kg] matrices on the coefficient vector
-    fields : tuple  independent fields, each a block of coefficients (``block(field)``)
-    bases : dict  the :class:`FieldBasis` of each field
-    breaks : ndarray  element end points on eta
+    K, M : numpy.ndarray
+        Stiffness and mass matrices on the coefficient vector q (strain and kinetic energy
+        ½ qᵀ K q and ½ q̇ᵀ M q̇, in the SI units of the fields' coefficients).
+    fields : tuple of str
+        The independent fields (h, θ, and with transverse shear f2, g2), each a block of q.
+    bases : dict
+        The trial functions of each field.
+    breaks : numpy.ndarray
+        Element end points on η.
+
+    Raises
+    ------
+    ValueError
+        When the basis is numerically singular (Gram condition number above
+        :data:`REFUSE_CONDITION`); above :data:`WARN_CONDITION` a RuntimeWarning says the
+        results may be inaccurate.
+
+    References
+    ----------
+    Gern and Librescu (2000), Eq. (11); the element layout is the book's (chapter
+    "Derivation", section "The extended Galerkin method").
     """
 
     def __init__(self, wing, discretization=Discretization()):
@@ -297,10 +335,20 @@ class GalerkinModel:
         return slice(int(self._offsets[i]), int(self._offsets[i + 1]))
 
     def state_matrix(self, eta):
-        """N with u(eta) = N(eta) q: shape (len(eta), len(STATE), ndof); d/dx2 = (1/l) d/deta.
+        """The state operator N, u(η) = N(η) q, with d/dx2 = (1/l) d/dη.
 
         At an element break the element on the outboard side is used; every quantity a
-        store or a load needs there (h, theta, f2) is continuous.
+        store or a load needs there (h, θ, f2) is continuous.
+
+        Parameters
+        ----------
+        eta : float or array_like
+            Spanwise stations η = x2 / l [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (len(eta), len(STATE), ndof).
         """
         eta = np.atleast_1d(np.asarray(eta, dtype=float))
         l = self.wing.semispan
@@ -333,7 +381,21 @@ class GalerkinModel:
         return w if weight is None else w * weight(self.eta)
 
     def fields_at(self, q, eta):
-        """h, theta, f2, g2 along the span for coefficient vector(s) ``q`` (last axis ndof)."""
+        """The fields h, θ, f2 and g2 along the span.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Coefficient vector(s), last axis of length ndof (real or complex).
+        eta : array_like
+            Spanwise stations η [-].
+
+        Returns
+        -------
+        dict
+            ``h`` [m], ``theta`` [rad], ``f2`` and ``g2`` [rad] per unit of q, each with the
+            leading axes of ``q`` and a last axis along ``eta``.
+        """
         N = self.state_matrix(eta)
         u = np.einsum("pia,...a->...pi", N, q)
         return {name: u[..., IDX[name]] for name in ("h", "theta", "f2", "g2")}
@@ -349,12 +411,28 @@ class GalerkinModel:
                              f"(Gram condition number {self.basis_condition:.1e} > {REFUSE_CONDITION:.0e}); {fix}")
 
     def vacuum_modes(self, T):
-        """omega^2 (ascending) and shapes of T^T K T a = omega^2 T^T M T a, guarded against round-off.
+        """In-vacuo eigenpairs of Tᵀ K T a = ω² Tᵀ M T a, guarded against round-off.
 
-        Solved as T^T M T a = mu T^T K T a (mu = 1/omega^2), which stays well posed when
-        a store's inertia makes the mass matrix nearly singular; modes with mu at
-        round-off level (numerically infinite frequency) are dropped. Raises ValueError
-        naming the fix when K itself is numerically singular (monomials at high order).
+        Solved as Tᵀ M T a = μ Tᵀ K T a (μ = 1/ω²), which stays well posed when a store's
+        inertia makes the mass matrix nearly singular; modes with μ at round-off level
+        (numerically infinite frequency) are dropped.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            The reduction q = T a of :meth:`reduction`.
+
+        Returns
+        -------
+        omega2 : numpy.ndarray
+            ω² [rad²/s²], ascending.
+        a : numpy.ndarray
+            The shapes on the reduced coordinates, one column per mode.
+
+        Raises
+        ------
+        ValueError
+            Naming the fix, when K itself is numerically singular (monomials at high order).
         """
         fix = ("use solution.basis = 'legendre' or fewer terms" if self.discretization.basis == "monomial"
                else "use fewer terms")
@@ -371,7 +449,7 @@ class GalerkinModel:
         return 1.0 / mu[keep][order], a[:, keep][:, order]
 
     def reduction(self):
-        """Exact condensation of the massless coordinates.
+        """Exact condensation of the massless coordinates: the matrix T of q = T a.
 
         f2 and g2 carry no inertia (Eq. 3 with in-plane inertia discarded), except
         through a store on a swept wing. Writing q = Y a + Z b with Z the massless

@@ -45,6 +45,26 @@ SWITCH_PHI = 6.0  # Fig. 10: the ply angle of the comparison of the clean and ti
 
 @dataclass(frozen=True)
 class Landmark:
+    """One of the paper's statements about its wing, as a number to compute.
+
+    Parameters
+    ----------
+    name : str
+        A short identifier (a key of :data:`BY_NAME` and of the calibration dataset).
+    statement : str
+        What the paper says.
+    figure : str
+        The paper's figure the statement concerns.
+    target : str
+        The value that fits and the mismatch's unit, in words.
+    role : {"calibration", "held out"}
+        Whether it calibrates the unknown wing or is held out to verify it.
+
+    References
+    ----------
+    Gern and Librescu (2000), section "Numerical Illustrations".
+    """
+
     name: str
     statement: str   # what the paper says
     figure: str
@@ -52,6 +72,7 @@ class Landmark:
     role: str        # "calibration" or "held out"
 
 
+#: every landmark, in the order of the book's tables
 LANDMARKS = (
     Landmark("clean_peak_angle", "the clean wing's flutter speed is largest near phi = 30 deg", "6",
              "ply angle of the largest lambda_F (parabola through the 5-deg grid's maximum): 30 deg, 10 deg per unit",
@@ -83,6 +104,7 @@ LANDMARKS = (
 BY_NAME = {lm.name: lm for lm in LANDMARKS}
 #: fixed before the search (book, "Which wing did the paper compute?")
 CALIBRATION = tuple(lm.name for lm in LANDMARKS if lm.role == "calibration")
+#: the landmarks held out to verify the calibrated wing, also fixed before the search
 HELD_OUT = tuple(lm.name for lm in LANDMARKS if lm.role == "held out")
 
 
@@ -158,7 +180,22 @@ def runs(angles, on):
 
 
 def evaluate(clean, stores):
-    """Each landmark's value (a float, nan where it does not exist) and mismatch, from the two parts' curves."""
+    """Each landmark's value and mismatch, from the clean-wing and tip-store curves.
+
+    Parameters
+    ----------
+    clean : dict
+        What :func:`clean_curves` computes.
+    stores : dict
+        What :func:`store_curves` computes.
+
+    Returns
+    -------
+    dict
+        Landmark name to (value, mismatch): the value in the unit its :class:`Landmark`
+        target names (``numpy.nan`` where it does not exist), the mismatch [-] in
+        [0, :data:`CAP`], at most :data:`MET` when the statement holds.
+    """
     phis, tips = GRIDS["clean"], GRIDS["tip"]
     lam, kir = clean["clean_speed"], clean["kirchhoff_speed"]
     out = {}
@@ -208,6 +245,17 @@ def combined(mismatches, names):
 
 
 def landmarks(case):
-    """Value and mismatch of every landmark for one :class:`~wingaero.paper.PaperCase`."""
+    """Value and mismatch of every landmark for one paper case.
+
+    Parameters
+    ----------
+    case : wingaero.paper.PaperCase
+        The assumed paper wing.
+
+    Returns
+    -------
+    dict
+        Landmark name to (value, mismatch), as :func:`evaluate` returns them.
+    """
     return evaluate(clean_curves(case), store_curves(case))
 

@@ -22,11 +22,26 @@ class Material:
 
     Parameters
     ----------
-    E1, E2 : float  Young's moduli along and across the fibres [Pa]
-    G12 : float  in-plane shear modulus [Pa]
-    G13, G23 : float  transverse shear moduli [Pa]
-    nu12 : float  major Poisson ratio [-]
-    density : float  [kg/m^3]
+    E1, E2 : float
+        Young's moduli along and across the fibres [Pa], each in (0, 1e16].
+    G12 : float
+        In-plane shear modulus [Pa].
+    G13, G23 : float
+        Transverse shear moduli [Pa]; a material with no published G23 takes G23 = G13.
+    nu12 : float
+        Major Poisson ratio [-], ``|nu12| < sqrt(E1 / E2)``.
+    density : float
+        Mass density [kg/m³], in (0, 1e5].
+
+    Raises
+    ------
+    ValueError
+        When a modulus, the density or the Poisson ratio is outside its range (the message
+        names the field, ``material.E1`` and so on).
+
+    References
+    ----------
+    Jones (1999), Mechanics of Composite Materials, chapter 2.
     """
 
     E1: float
@@ -45,7 +60,13 @@ class Material:
         require_range("material.nu12", self.nu12, -limit, limit, open_=True)
 
     def reduced_stiffness(self):
-        """Plane-stress (sigma_33 = 0) stiffness in material axes, Voigt order (1, 2, 6) [Pa]."""
+        """Plane-stress (σ₃₃ = 0) reduced stiffness Q in material axes.
+
+        Returns
+        -------
+        numpy.ndarray
+            The 3 × 3 matrix Q [Pa] in Voigt order (1, 2, 6).
+        """
         nu21 = self.nu12 * self.E2 / self.E1
         d = 1.0 - self.nu12 * nu21
         return np.array([
@@ -58,6 +79,7 @@ class Material:
 # Table 1 of Gern & Librescu (2000). The paper gives no G23; we take G23 = G13
 # (transverse isotropy of the shear response, as in Librescu's plate theories).
 # The printed density "14.3e6 lb s^2/in^4" is a misprint for 14.3e-5 (1528 kg/m^3).
+#: the graphite-epoxy of the paper's Table 1 (Gern and Librescu 2000), G23 = G13
 GRAPHITE_EPOXY = Material(
     E1=30e6 * psi, E2=0.75e6 * psi, G12=0.45e6 * psi, G13=0.37e6 * psi,
     G23=0.37e6 * psi, nu12=0.25, density=14.3e-5 * slug_per_in4,
@@ -70,11 +92,27 @@ def _rotation(phi):
 
 
 def transformed_stiffness(material, phi):
-    """In-plane stiffness Qbar of a ply at angle ``phi`` [rad] in wing axes, Voigt (1, 2, 6) [Pa].
+    """In-plane stiffness Q̄ of a ply at angle ``phi`` in wing axes.
 
     The plane-stress tensor Q_ijkl is rotated as a fourth-order tensor,
-    Qbar_ijkl = R_ip R_jq R_kr R_ls Q_pqrs, which is the textbook Qbar (Jones,
-    Mechanics of Composite Materials, Eq. 2.85) without sign-convention traps.
+    Q̄_ijkl = R_ip R_jq R_kr R_ls Q_pqrs, which is the textbook Q̄ without
+    sign-convention traps.
+
+    Parameters
+    ----------
+    material : Material
+        The ply's material.
+    phi : float
+        Ply angle [rad], fibres counter-clockwise from the chordwise x1 axis seen from above.
+
+    Returns
+    -------
+    numpy.ndarray
+        The 3 × 3 matrix Q̄ [Pa] in Voigt order (1, 2, 6) of the wing axes.
+
+    References
+    ----------
+    Jones (1999), Mechanics of Composite Materials, Eq. (2.85).
     """
     voigt = {(0, 0): 0, (1, 1): 1, (0, 1): 2, (1, 0): 2}
     Q = material.reduced_stiffness()
@@ -92,17 +130,45 @@ def transformed_stiffness(material, phi):
 
 
 def transverse_shear_stiffness(material, phi):
-    """Transverse shear modulus Qbar_44 of the x2-x3 plane for a ply at ``phi`` [Pa].
+    """Transverse shear modulus Q̄₄₄ of the x2–x3 plane for a ply at angle ``phi``.
 
-    The x2 direction makes angle 90 deg - phi with the fibres, so
-    Qbar_44 = G13 sin^2(phi) + G23 cos^2(phi).
+    The x2 direction makes the angle 90° − φ with the fibres, so
+    Q̄₄₄ = G13 sin²φ + G23 cos²φ.
+
+    Parameters
+    ----------
+    material : Material
+        The ply's material.
+    phi : float or numpy.ndarray
+        Ply angle [rad], counter-clockwise from the x1 axis.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Q̄₄₄ [Pa].
     """
     return material.G13 * np.sin(phi) ** 2 + material.G23 * np.cos(phi) ** 2
 
 
 @dataclass(frozen=True)
 class Ply:
-    """One layer: material, angle [deg] and thickness [m]."""
+    """One layer of a laminate.
+
+    Parameters
+    ----------
+    material : Material
+        The ply's material.
+    angle : float
+        Fibre angle [deg], counter-clockwise (seen from above) from the chordwise x1 axis,
+        in [-360, 360].
+    thickness : float
+        Ply thickness [m], in [1e-7, 10].
+
+    Raises
+    ------
+    ValueError
+        When the angle or the thickness is outside its range (``ply.angle``, ``ply.thickness``).
+    """
 
     material: Material
     angle: float
@@ -114,11 +180,29 @@ class Ply:
 
 
 def laminate_stiffness(plies):
-    """Through-thickness integrals of a stack listed bottom to top, about its mid-thickness.
+    """Through-thickness integrals of a stack of plies, about its mid-thickness.
 
-    Returns a dict with A, B, D (3x3, Voigt 1, 2, 6) [N/m, N, N m], the transverse
-    shear stiffness A44 [N/m], the mass per unit area rho0 [kg/m^2] and the
-    rotary term rho2 = int rho x3^2 dx3 [kg].
+    Parameters
+    ----------
+    plies : sequence of Ply
+        The stack, listed bottom to top.
+
+    Returns
+    -------
+    dict
+        ``A``, ``B``, ``D``: the 3 × 3 extensional [N/m], coupling [N] and bending [N m]
+        stiffness matrices in Voigt order (1, 2, 6); ``A44``: the transverse shear stiffness
+        [N/m]; ``rho0``: the mass per unit area [kg/m²]; ``rho2``: the rotary inertia
+        ∫ ρ x3² dx3 [kg]; ``thickness``: the total thickness [m].
+
+    Raises
+    ------
+    ValueError
+        When ``plies`` is empty.
+
+    References
+    ----------
+    Jones (1999), Mechanics of Composite Materials, section 4.2.
     """
     if len(plies) == 0:
         raise ValueError("section.plies: at least one ply is required")

@@ -40,10 +40,13 @@ def energy_split_matrices(model):
     Parameters
     ----------
     model : wingaero.galerkin.GalerkinModel
+        The wing's matrices.
 
     Returns
     -------
-    K_b, K_t : ndarray (ndof, ndof)  [N m], with q^T K_b q / 2 the energy of the bending strains alone
+    K_b, K_t : numpy.ndarray
+        (ndof, ndof) matrices, ½ qᵀ K_b q the strain energy of the bending strains alone and
+        ½ qᵀ K_t q that of the twist strains [J per unit of q squared].
     """
     E, C = model.wing.section.strains(model.wing.chord)
     bending = np.zeros(E.shape[1], bool)
@@ -59,16 +62,20 @@ def energy_split_matrices(model):
 
 
 def bending_share(model, q):
-    """U_b / (U_b + U_t) of shapes ``q`` (module docstring); complex shapes by their amplitudes.
+    """The bending share U_b / (U_b + U_t) of mode shapes (module docstring).
 
     Parameters
     ----------
     model : wingaero.galerkin.GalerkinModel
-    q : ndarray (ndof,) or (ndof, count)  coefficient vectors (columns)
+        The wing's matrices.
+    q : numpy.ndarray
+        Coefficient vector(s), shape (ndof,) or (ndof, count); complex shapes count by their
+        amplitudes.
 
     Returns
     -------
-    float or ndarray (count,)  bending share [-], in [0, 1]
+    float or numpy.ndarray
+        The bending share [-] in [0, 1], one per column.
     """
     K_b, K_t = energy_split_matrices(model)
     q = np.asarray(q)
@@ -100,17 +107,25 @@ def label(share, h, theta):
 
 
 def mode_labels(model, q, stations=401):
-    """Names of real mode shapes (columns of ``q``), e.g. "1st bending", "2nd torsion", "coupled bending–torsion".
+    """Names of real mode shapes: "1st bending", "2nd torsion", "coupled bending–torsion".
+
+    A share of at least 80 % is a bending mode, at most 20 % a torsion mode, numbered by the
+    nodes of h or θ along the span; anything between is coupled.
 
     Parameters
     ----------
     model : wingaero.galerkin.GalerkinModel
-    q : ndarray (ndof, count)  real coefficient vectors of the modes (:func:`wingaero.vibration.modes`)
-    stations : int  points along 0 <= eta <= 1 at which the nodes are counted
+        The wing's matrices.
+    q : numpy.ndarray
+        Real coefficient vectors of the modes, shape (ndof, count)
+        (:func:`wingaero.vibration.modes`).
+    stations : int
+        Points along 0 ≤ η ≤ 1 at which the nodes are counted.
 
     Returns
     -------
-    list of str, one per column
+    list of str
+        One name per column of ``q``.
     """
     q = np.asarray(q, float)
     share = np.atleast_1d(bending_share(model, q))
@@ -124,18 +139,24 @@ def system_labels(system, count):
 
 
 def certified_mode_labels(wing, count=3, tolerance=DEFAULT_TOLERANCE):
-    """Names of the lowest ``count`` in-vacuo modes of ``wing``, on the discretization that certifies their
-    frequencies to ``tolerance`` (:func:`wingaero.convergence.certified_analysis`).
+    """Names of the lowest in-vacuo modes of a wing, on the discretization that certifies them.
+
+    The frequencies are certified to ``tolerance`` (:func:`wingaero.convergence.certified_analysis`)
+    and the shapes of that discretization are named by :func:`mode_labels`.
 
     Parameters
     ----------
     wing : wingaero.wing.Wing
-    count : int  modes named, lowest first
-    tolerance : float  relative agreement of two successive discretizations [-]
+        The wing, with its stores.
+    count : int
+        Modes named, lowest first.
+    tolerance : float
+        Relative agreement of two successive discretizations [-].
 
     Returns
     -------
     list of str
+        ``count`` names, lowest frequency first.
     """
     r = certified_analysis(wing, Flow(), 1.0, ("frequencies",), count, tolerance=tolerance, warn=False)
     return system_labels(r.state[0], count)

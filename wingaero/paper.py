@@ -20,6 +20,7 @@ from .section import LaminateSection
 from .checks import require_choice, require_positive
 from .wing import Store, Wing
 
+#: the packaged case file of the paper wing, ``wingaero/examples/paper-wing.toml``
 CASE_FILE = resources.files("wingaero") / "examples" / "paper-wing.toml"  # package data
 
 #: Store combinations of Figs. 4-5, 8-12 (Table 1: mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
@@ -34,23 +35,41 @@ class PaperCase:
 
     Parameters
     ----------
-    semispan, chord, thickness : float  [m]
-    air_density : float  [kg/m^3]
-    store_radius_of_gyration : float  K_p of both stores, in chords [-]
-    ply_angle_sense : "clockwise" | "counter-clockwise"  the sense, in our axes (x1 aft,
-        x2 outboard, x3 up, seen from above), in which the paper's ply angle turns the
-        fibres away from the chordwise x1 axis. The paper's text says counter-clockwise;
-        its Figs. 6-10 are reproduced with clockwise, a mirror image (book, "Assumptions")
-    store_offset_reading : "aft" | "ahead"  how the paper's epsilon = E_p / c is read: "aft"
-        as its definition says (our store's cg_offset = epsilon), "ahead" as its printed
-        equations couple the store (cg_offset = -epsilon; book, "Derivation", "Where the
-        printed paper differs")
-    warping : "restrained" | "free"  the root's warping condition (Fig. 3 compares both)
-    wing_store_mass, tip_store_mass : float  mu_W, mu_T [-]
-    wing_store_offset, tip_store_offset : float  epsilon_W, epsilon_T [-]
-    wing_store_position : float  eta_W [-]
-    tolerance : float  relative agreement of two successive discretizations asked of
-        every result (book, "Numerical checks")
+    semispan, chord, thickness : float
+        l, c and the laminate's thickness [m].
+    air_density : float
+        ρ [kg/m³].
+    store_radius_of_gyration : float
+        K_p of both stores, in chords [-].
+    ply_angle_sense : {"clockwise", "counter-clockwise"}
+        The sense, in our axes (x1 aft, x2 outboard, x3 up, seen from above), in which the
+        paper's ply angle turns the fibres away from the chordwise x1 axis. The paper's text
+        says counter-clockwise; its Figs. 6–10 are reproduced with clockwise, a mirror image
+        (book, "Assumptions").
+    store_offset_reading : {"aft", "ahead"}
+        How the paper's ε = E_p / c is read: ``"aft"`` as its definition says (our store's
+        ``cg_offset`` = ε), ``"ahead"`` as its printed equations couple the store
+        (``cg_offset`` = −ε; book, "Derivation", "Where the printed paper differs").
+    warping : {"restrained", "free"}
+        The root's warping condition (the paper's Fig. 3 compares both).
+    wing_store_mass, tip_store_mass : float
+        μ_W, μ_T: store mass over the clean wing's [-].
+    wing_store_offset, tip_store_offset : float
+        ε_W, ε_T [-].
+    wing_store_position : float
+        η_W [-].
+    tolerance : float
+        Relative agreement of two successive discretizations asked of every result [-]
+        (book, "Numerical checks").
+
+    Raises
+    ------
+    ValueError
+        When a field is outside its range (``paper.semispan`` and so on).
+
+    References
+    ----------
+    Gern and Librescu (2000), Table 1 and section "Numerical Illustrations".
     """
 
     semispan: float = 2.375
@@ -85,8 +104,26 @@ class PaperCase:
         return epsilon if self.store_offset_reading == "aft" else -epsilon
 
     def wing(self, phi, sweep=0.0, configuration="clean", shear=True, warping=None):
-        """The paper's single-ply graphite-epoxy wing at ply angle ``phi`` [deg] and ``sweep`` [deg]
-        (root warping: ``warping``, default the case's)."""
+        """The paper's single-ply graphite-epoxy wing.
+
+        Parameters
+        ----------
+        phi : float
+            The paper's ply angle φ [deg] (turned by :attr:`ply_angle_sense`).
+        sweep : float
+            Λ [deg], positive swept back.
+        configuration : str
+            One of :data:`CONFIGURATIONS`.
+        shear : bool
+            Transverse shear (R = E1/G13 as the material's); False for the Kirchhoff limit.
+        warping : {"restrained", "free"}, optional
+            Root warping; the case's by default.
+
+        Returns
+        -------
+        wingaero.wing.Wing
+            The wing with the configuration's stores.
+        """
         require_choice("configuration", configuration, CONFIGURATIONS)
         section = LaminateSection((Ply(GRAPHITE_EPOXY, self.fibre_angle(phi), self.thickness),),
                                   transverse_shear=shear)
@@ -131,11 +168,27 @@ class PaperCase:
 
 
 def load_paper_case(path=CASE_FILE, **overrides):
-    """The assumed paper case from its case file (the ordinary dialect, :mod:`wingaero.cases`), with
-    optional overrides of :class:`PaperCase`'s fields.
+    """The assumed paper case from its case file (the ordinary dialect of :mod:`wingaero.cases`).
 
     The file's wing must be the paper's: one ply, and ``[[configurations]]`` named as
     :data:`CONFIGURATIONS` whose stores are those the fields describe.
+
+    Parameters
+    ----------
+    path : path-like
+        The case file; the packaged ``paper-wing.toml`` (:data:`CASE_FILE`) by default.
+    **overrides
+        Fields of :class:`PaperCase` to replace.
+
+    Returns
+    -------
+    PaperCase
+        The case.
+
+    Raises
+    ------
+    wingaero.cases.CaseError
+        When the file is not a valid case or its wing is not the paper's.
     """
     from .cases import CaseError, parse_case
     with open(path, "rb") as fh:

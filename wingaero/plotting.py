@@ -10,14 +10,37 @@ CONFIGURATION_COLORS = {"clean": "#444444", "wing store": "#1f77b4", "tip store"
 
 
 def color(dimension, value, index=0):
-    """The book's colour for a sweep angle or a store configuration; matplotlib's cycle for anything else."""
+    """The book's colour for a sweep angle or a store configuration.
+
+    Parameters
+    ----------
+    dimension : str
+        ``"sweep"``, ``"configuration"`` or any other dataset dimension.
+    value : float or str
+        The sweep angle [deg] or the configuration's name.
+    index : int
+        The line's position, for matplotlib's colour cycle when the table has no colour.
+
+    Returns
+    -------
+    str
+        A matplotlib colour, the same in every figure of the book.
+    """
     table = {"sweep": SWEEP_COLORS, "configuration": CONFIGURATION_COLORS}.get(dimension, {})
     key = float(value) if dimension == "sweep" else str(value)
     return table.get(key, f"C{index % 10}")
 
 
 def legend(ax, **kwargs):
-    """A legend beside the axes, where it can cover no data."""
+    """A legend beside the axes, where it can cover no data.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    **kwargs
+        Further arguments of :meth:`matplotlib.axes.Axes.legend`.
+    """
     ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, **kwargs)
 
 
@@ -31,7 +54,21 @@ def _finish(ax, xlabel, ylabel, title=None):
 
 
 def divergence_figure(ds):
-    """Fig. 2: (q_n)_D / (q_n)_D* vs ply angle; solid R = 81, dashed Kirchhoff."""
+    """The paper's Fig. 2: normalised divergence pressure against ply angle.
+
+    Solid lines for the shear model (R = 81), dashed for Kirchhoff's, one colour per sweep.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset ``fig02_divergence`` (``normalized_divergence_pressure`` [-] over
+        ``sweep``, ``theory`` and ``ply_angle``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for i, sweep in enumerate(ds.sweep.values):
         for style, theory in zip(("-", "--"), ds.theory.values):
@@ -45,7 +82,24 @@ def divergence_figure(ds):
 
 
 def frequency_figure(ds, by, select=None, title=None):
-    """Figs. 3-5: omega / omega_h of the three lowest modes vs ply angle, one line style per ``by``."""
+    """The paper's Figs. 3–5: frequency ratios ω / ω_h of the three lowest modes against ply angle.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A dataset with ``frequency_parameter`` [-] over ``ply_angle``, ``mode`` and ``by``.
+    by : str
+        The dimension drawn with one line style per value (``warping``, ``configuration``).
+    select : dict, optional
+        Selections applied first (``{"sweep": 0.0}``).
+    title : str, optional
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     sub = ds.sel(select or {})
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for style, value in zip(LINES, sub[by].values):
@@ -57,8 +111,32 @@ def frequency_figure(ds, by, select=None, title=None):
 
 
 def flutter_figure(ds, variable, by, select=None, title=None, mark_modes=False, style_by=None, log=False):
-    """Figs. 6-9, 11-12: lambda_F or Omega_F vs ply angle, one colour per ``by``, one line style per ``style_by``
-    (``log``: a logarithmic axis, for values that span a decade)."""
+    """The paper's Figs. 6–9, 11 and 12: flutter speed or frequency parameter against ply angle.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A flutter dataset over ``ply_angle`` and ``by``.
+    variable : {"flutter_speed_parameter", "flutter_frequency_parameter"}
+        λ_F = V_F / (b ω_h) or Ω_F = ω_F / ω_h [-].
+    by : str
+        The dimension drawn with one colour per value (``sweep``, ``configuration``).
+    select : dict, optional
+        Selections applied first.
+    title : str, optional
+        The axes' title.
+    mark_modes : bool
+        Mark the points where branch 3 is critical.
+    style_by : str, optional
+        A second dimension, drawn with one line style per value.
+    log : bool
+        A logarithmic axis, for values that span a decade.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     sub = ds.sel(select or {})
     fig, ax = plt.subplots(figsize=(7, 4.5))
     styles = sub[style_by].values if style_by else [None]
@@ -84,7 +162,25 @@ def flutter_figure(ds, variable, by, select=None, title=None, mark_modes=False, 
 
 
 def damping_figure(ds, angles, configuration="tip store", modes=(2, 3)):
-    """Fig. 10: delta of modes 2 and 3 vs lambda at ply angles near the jump."""
+    """The paper's Fig. 10: damping of two branches against the speed parameter, near the jump.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset ``fig10_hump`` (``delta`` = Re(p) / ω_h [-] over ``speed_parameter``,
+        ``ply_angle``, ``configuration`` and ``mode``).
+    angles : sequence of float
+        Ply angles [deg], one colour each.
+    configuration : str
+        The store configuration.
+    modes : sequence of int
+        The branches drawn, one line style each.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for i, phi in enumerate(angles):
         for j, mode in enumerate(modes):
@@ -97,7 +193,21 @@ def damping_figure(ds, angles, configuration="tip store", modes=(2, 3)):
 
 
 def vg_figure(ds, modes=None):
-    """V-g and V-f of every tracked branch."""
+    """V–g and V–f diagrams: damping and frequency of every tracked branch against speed.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        ``damping`` [-] and ``frequency`` [Hz] over ``speed`` [m/s] and ``mode``
+        (:meth:`wingaero.flutter.FlutterSystem.vg_dataset`).
+    modes : sequence of int, optional
+        The branches drawn; all by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     modes = ds.mode.values if modes is None else modes
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
     for mode in modes:
@@ -110,9 +220,24 @@ def vg_figure(ds, modes=None):
 
 
 def case_figure(vg, shapes, result):
-    """What a user looks at first for one case: V-g and V-f (p-k, the flutter point marked) and the
-    in-vacuo mode shapes. ``vg`` from :meth:`~wingaero.flutter.FlutterSystem.vg_dataset`, ``shapes`` from
-    :func:`~wingaero.vibration.vibration_dataset`, ``result`` from :func:`wingaero.cases.analyze`."""
+    """What a user looks at first for one case (``wingaero analyze --plot``).
+
+    V–g and V–f (p-k, the flutter point marked) and the in-vacuo mode shapes, named.
+
+    Parameters
+    ----------
+    vg : xarray.Dataset
+        From :meth:`~wingaero.flutter.FlutterSystem.vg_dataset`.
+    shapes : xarray.Dataset
+        From :func:`~wingaero.vibration.vibration_dataset`.
+    result : dict
+        From :func:`wingaero.cases.analyze` (its JSON keys).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = plt.subplots(3, 1, figsize=(7, 9.5))
     ax_g, ax_f, ax_m = axes
     labels = result.get("mode_labels", [])
@@ -182,9 +307,21 @@ def _flutter_title(ds):
 
 
 def flutter_frames_figure(ds, frames=6):
-    """The flutter mode over one cycle as small multiples: ``frames`` deflected planforms at equal phases.
+    """The flutter mode over one cycle as small multiples: deflected planforms at equal phases.
 
-    ``ds`` from :func:`wingaero.cases.flutter_shape_dataset`; plunge and twist to scale, one amplitude.
+    Plunge and twist keep their computed ratio; the amplitude is one arbitrary scale.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`wingaero.cases.flutter_shape_dataset`.
+    frames : int
+        Number of instants, equally spaced over one period.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     fig = plt.figure(figsize=(10, 2.8 * -(-frames // 3) + 0.6))
     for i in range(frames):
@@ -196,9 +333,20 @@ def flutter_frames_figure(ds, frames=6):
 
 
 def flutter_animation(ds, path, frames=24, fps=12):
-    """Write the flutter mode over one cycle to ``path`` (.gif with Pillow, .mp4 with ffmpeg).
+    """Write the flutter mode over one cycle as an animation.
 
-    ``ds`` from :func:`wingaero.cases.flutter_shape_dataset`; plunge and twist to scale, one amplitude.
+    Plunge and twist keep their computed ratio; the amplitude is one arbitrary scale.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`wingaero.cases.flutter_shape_dataset`.
+    path : path-like
+        The file: ``.gif`` (written with Pillow) or ``.mp4`` (with ffmpeg).
+    frames : int
+        Frames per period.
+    fps : int
+        Frames per second.
     """
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
     fig = plt.figure(figsize=(7, 5))
@@ -216,8 +364,21 @@ def flutter_animation(ds, path, frames=24, fps=12):
 
 
 def envelope_figure(ds):
-    """Flutter (solid) and divergence (dashed) boundaries against altitude: true airspeed, equivalent
-    airspeed and Mach number, one colour per store configuration. ``ds`` from :func:`wingaero.envelope.envelope`."""
+    """Flutter (solid) and divergence (dashed) boundaries against altitude.
+
+    Three panels: true airspeed, equivalent airspeed and Mach number, one colour per store
+    configuration.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`wingaero.envelope.envelope`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = plt.subplots(1, 3, figsize=(10, 4.5), sharey=True)
     h = ds.flow_altitude / 1000
     names = ds.configuration.values if "configuration" in ds.dims else [None]

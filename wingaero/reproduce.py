@@ -22,13 +22,40 @@ READ_AS_COMMITTED = {
 
 
 def fast_mode():
-    """True when $WINGAERO_FAST is set to 1 (coarser grids, for tests and quick looks)."""
+    """Whether the fast mode is on: the environment variable ``WINGAERO_FAST`` is ``1``.
+
+    Returns
+    -------
+    bool
+        True for the coarser grids (tests and quick looks), False at full resolution.
+    """
     return os.environ.get("WINGAERO_FAST", "0") == "1"
 
 
 def generate(name, fast=None, engine=None, directory=None):
-    """Compute dataset ``name`` (on ``engine``, default local processes), write it to the data directory
-    and return it."""
+    """Compute a dataset, write it to the data directory and return it.
+
+    Parameters
+    ----------
+    name : str
+        A dataset name of :data:`wingaero.studies.STUDIES` (``fig06_07_clean_flutter``, ...).
+    fast : bool, optional
+        The fast grid; :func:`fast_mode` by default.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    directory : path-like, optional
+        Where the file goes; :func:`wingaero.datasets.data_dir` by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The dataset, as written.
+
+    Raises
+    ------
+    ValueError
+        When ``name`` is not a dataset of the registry.
+    """
     if name not in STUDIES:
         raise ValueError(f"dataset: must be one of {', '.join(STUDIES)} (got {name!r})")
     ds = STUDIES[name](fast=fast_mode() if fast is None else fast, engine=engine)
@@ -37,7 +64,20 @@ def generate(name, fast=None, engine=None, directory=None):
 
 
 def load(name, directory=None):
-    """Dataset ``name`` from the data directory, generating it first if it is not there."""
+    """A dataset from the data directory, generated first if it is not there.
+
+    Parameters
+    ----------
+    name : str
+        A dataset name of :data:`wingaero.studies.STUDIES`.
+    directory : path-like, optional
+        The data directory; :func:`wingaero.datasets.data_dir` by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The dataset.
+    """
     directory = datasets.data_dir() if directory is None else directory
     if (directory / f"{name}.nc").exists():
         return datasets.read(name, directory)
@@ -45,9 +85,24 @@ def load(name, directory=None):
 
 
 def load_committed(name, directory=None):
-    """Dataset ``name`` as :func:`load`, except that at full resolution a file missing from the data
-    directory is read from the checkout's committed ``data/`` before it is computed: for a dataset
-    that takes long to compute (the calibration search), which the book reads rather than recomputes."""
+    """A dataset as :func:`load` gives it, or the committed file for the slow ones.
+
+    At full resolution a dataset of :data:`READ_AS_COMMITTED` missing from the data directory
+    is read from the checkout's committed ``data/`` before it is computed: the calibration
+    search and the thickness study, which the book reads rather than recomputes.
+
+    Parameters
+    ----------
+    name : str
+        A dataset name of :data:`wingaero.studies.STUDIES`.
+    directory : path-like, optional
+        The data directory; :func:`wingaero.datasets.data_dir` by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The dataset.
+    """
     directory = datasets.data_dir() if directory is None else directory
     committed = datasets.ROOT / "data"
     if name in READ_AS_COMMITTED and not fast_mode() and not (directory / f"{name}.nc").exists() and (committed / f"{name}.nc").exists():

@@ -45,17 +45,35 @@ def _mass(m, static_moment, pitch_inertia):
 class BeamSection:
     """A Kirchhoff beam given by its stiffnesses (Goland's wing is one).
 
-    Strain energy per span 1/2 (EI h''^2 + 2 K h'' theta' + GJ theta'^2 + EGamma theta''^2), h up.
+    Strain energy per unit span ½ (EI h″² + 2 K h″ θ′ + GJ θ′² + EΓ θ″²), h up.
 
     Parameters
     ----------
-    bending_stiffness : float  EI [N m^2]
-    torsional_stiffness : float  GJ [N m^2]
-    mass_per_length : float  m [kg/m]
-    elastic_axis, center_of_gravity : float  chord fractions from the leading edge [-]
-    pitch_inertia : float  I_theta about the elastic axis per unit span [kg m]
-    coupling_stiffness : float  K [N m^2]; |K| < sqrt(EI GJ)
-    warping_stiffness : float  EGamma [N m^4]; used with restrained warping
+    bending_stiffness : float
+        EI [N m²], in (0, 1e16].
+    torsional_stiffness : float
+        GJ [N m²], in (0, 1e16].
+    mass_per_length : float
+        m [kg/m].
+    elastic_axis, center_of_gravity : float
+        Chord fractions from the leading edge [-], in [0, 1].
+    pitch_inertia : float
+        I_θ about the elastic axis per unit span [kg m]; it must exceed m d², d the
+        distance from the elastic axis to the centre of gravity (checked by :class:`~wingaero.wing.Wing`).
+    coupling_stiffness : float
+        Bending–twist coupling K [N m²], ``abs(K) < sqrt(EI GJ)``.
+    warping_stiffness : float
+        EΓ [N m⁴], used with restrained warping.
+
+    Raises
+    ------
+    ValueError
+        When a stiffness, the mass or a chord fraction is outside its range; the message names
+        the case-file key (``section.bending_stiffness`` and so on).
+
+    References
+    ----------
+    Goland (1945), whose wing is the example of this model.
     """
 
     bending_stiffness: float
@@ -93,17 +111,31 @@ class BeamSection:
 
 @dataclass(frozen=True)
 class LaminateSection:
-    """A laminated plate of the full chord, rigid in its own plane (Eq. 3).
+    """A laminated plate of the full chord, rigid in its own plane (the paper's Eq. 3).
 
     The elastic axis and the centre of gravity of a uniform plate lie at mid-chord.
 
     Parameters
     ----------
-    plies : tuple of Ply, bottom to top
-    transverse_shear : bool  False gives the exact Kirchhoff limit f2 = -h', g2 = theta'
-    chordwise : "rigid" | "free"  eps11 = 0 (the kinematics of Eq. 3, default) or
-        N11 = M11 = 0 (a chord free to strain and bend in its own direction)
-    shear_correction : float  factor on the transverse shear stiffness [-]
+    plies : tuple of Ply
+        The stack, bottom to top.
+    transverse_shear : bool
+        False gives the exact Kirchhoff limit f2 = −h′, g2 = θ′.
+    chordwise : {"rigid", "free"}
+        ε₁₁ = 0 (the kinematics of the paper's Eq. 3, default) or N₁₁ = M₁₁ = 0 (a chord free
+        to strain and bend in its own direction).
+    shear_correction : float
+        Factor on the transverse shear stiffness A₄₄ [-], in (0, 1].
+
+    Raises
+    ------
+    ValueError
+        When a ply is not a :class:`~wingaero.materials.Ply`, the stack is empty or an option
+        is outside its range.
+
+    References
+    ----------
+    Gern and Librescu (2000), Eq. (3), the kinematics of the plate-beam.
     """
 
     plies: tuple
@@ -121,12 +153,21 @@ class LaminateSection:
         laminate_stiffness(self.plies)
 
     def plate_stiffness(self):
-        """Condensed plate stiffness [[D22, D26], [D26, D66]] and A44 per unit chord.
+        """Condensed plate stiffness per unit chord.
 
-        From the 6x6 ABD matrix (eps11, eps22, gamma12, kappa11, kappa22, kappa12):
-        the in-plane shear gamma12^0 is zero by Eq. (3); the axial strain eps22 is
-        condensed out with N22 = 0 (u2 eliminated exactly, any stacking); with
-        ``chordwise="free"`` eps11 and kappa11 are condensed too (N11 = M11 = 0).
+        From the 6 × 6 ABD matrix (ε₁₁, ε₂₂, γ₁₂, κ₁₁, κ₂₂, κ₁₂): the in-plane shear γ₁₂⁰ is
+        zero by the paper's Eq. (3); the axial strain ε₂₂ is condensed out with N₂₂ = 0 (u2
+        eliminated exactly, any stacking); with ``chordwise="free"`` ε₁₁ and κ₁₁ are
+        condensed too (N₁₁ = M₁₁ = 0).
+
+        Returns
+        -------
+        D : numpy.ndarray
+            [[D22, D26], [D26, D66]] after condensation [N m].
+        A44 : float
+            Transverse shear stiffness times the shear correction [N/m].
+        laminate : dict
+            The through-thickness integrals of :func:`~wingaero.materials.laminate_stiffness`.
         """
         lam = laminate_stiffness(self.plies)
         ABD = np.block([[lam["A"], lam["B"]], [lam["B"], lam["D"]]])
@@ -139,10 +180,22 @@ class LaminateSection:
         return D, self.shear_correction * lam["A44"], lam
 
     def strains(self, chord):
-        """Strains (kappa0, kappa1, psi, gamma0, gamma1) of the plate-beam.
+        """Strain operator and stiffness of the plate-beam's strains (κ₀, κ₁, ψ, γ₀, γ₁).
 
-        eps22 = u2' + x3 (f2' + x1 g2'), gamma12 = x3 (theta' + g2),
-        gamma23 = (f2 + h') + x1 (g2 - theta'), with x1 from mid-chord (= elastic axis).
+        ε₂₂ = u2′ + x3 (f2′ + x1 g2′), γ₁₂ = x3 (θ′ + g2), γ₂₃ = (f2 + h′) + x1 (g2 − θ′), with
+        x1 from mid-chord (the elastic axis).
+
+        Parameters
+        ----------
+        chord : float
+            c [m].
+
+        Returns
+        -------
+        E : numpy.ndarray
+            Strains = E u on the local state of :data:`STATE`.
+        C : numpy.ndarray
+            Strain energy per unit span = ½ strainsᵀ C strains [SI per strain].
         """
         D, A44, _ = self.plate_stiffness()
         c = chord
@@ -161,10 +214,21 @@ class LaminateSection:
         return _mass(m, 0.0, lam["rho0"] * chord**3 / 12 + lam["rho2"] * chord)
 
     def beam_equivalent(self, chord):
-        """Kirchhoff-limit beam stiffnesses (book, Eq. beam-equivalent).
+        """Stiffnesses of the beam the plate becomes in the Kirchhoff limit.
 
-        With f2 = -h', g2 = theta': EI = c D22, K = -2 c D26, GJ = 4 c D66,
-        EGamma = c^3 D22 / 12.
+        With f2 = −h′, g2 = θ′: EI = c D22, K = −2 c D26, GJ = 4 c D66, EΓ = c³ D22 / 12
+        (the book's equation of the equivalent beam, chapter "Derivation").
+
+        Parameters
+        ----------
+        chord : float
+            c [m].
+
+        Returns
+        -------
+        dict
+            ``bending_stiffness``, ``coupling_stiffness``, ``torsional_stiffness`` [N m²] and
+            ``warping_stiffness`` [N m⁴], the keywords of :class:`BeamSection`.
         """
         D, _, _ = self.plate_stiffness()
         return {"bending_stiffness": chord * D[0, 0],

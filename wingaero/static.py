@@ -48,13 +48,32 @@ def weight_load(model, gravity=STANDARD_GRAVITY):
 
 
 def divergence_mode(model, flow):
-    """Smallest positive normal dynamic pressure q_n at which K - q_n A_s is singular [Pa], and its shape.
+    """Divergence: the smallest positive normal dynamic pressure at which K − q_n A_s is singular.
 
-    Solved as the generalized eigenproblem A_s q = mu K q (K positive definite),
-    q_n = 1 / mu for the largest real positive mu. Returns (None, None) when no real
-    positive root exists (no divergence, typical of swept-back wings). Whether a root
-    is a result or an artefact of the discretization is decided by refining
-    (:mod:`wingaero.convergence`): a root that moves is none.
+    Solved as the generalized eigenproblem A_s q = μ K q (K positive definite), q_n = 1 / μ
+    for the largest real positive μ. Whether a root is a result or an artefact of the
+    discretization is decided by refining (:mod:`wingaero.convergence`): a root that moves
+    is none.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices.
+    flow : Flow
+        The aerodynamic model (its density does not enter: the result is a pressure).
+
+    Returns
+    -------
+    q_n : float or None
+        Normal dynamic pressure ½ ρ (V cos Λ)² at divergence [Pa]; None when no real positive
+        root exists (no divergence, typical of swept-back wings).
+    shape : numpy.ndarray or None
+        The divergence mode as a coefficient vector; None with ``q_n``.
+
+    References
+    ----------
+    Gern and Librescu (2000), Eqs. (12)–(14); Diederich and Budiansky (1948) for the
+    divergence of swept wings.
     """
     A = static_aero_matrix(model, flow)
     mu, vec = scipy.linalg.eig(A, model.K)
@@ -69,14 +88,40 @@ def divergence_mode(model, flow):
 
 
 def divergence_pressure(model, flow):
-    """q_n at divergence [Pa], or None (:func:`divergence_mode`)."""
+    """The normal dynamic pressure at divergence.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices.
+    flow : Flow
+        The aerodynamic model.
+
+    Returns
+    -------
+    float or None
+        q_n [Pa] of :func:`divergence_mode`, None when the wing does not diverge.
+    """
     return divergence_mode(model, flow)[0]
 
 
 def strain_energy_density(model, q):
-    """Strain energy per unit span of each strain component at the quadrature points, (len(eta), strains) [N].
+    """Strain energy per unit span of each strain component at the quadrature points.
 
-    The diagonal share 1/2 eps_i (C eps)_i of each strain eps_i; the rows sum to the energy density.
+    The diagonal share ½ εᵢ (C ε)ᵢ of each strain εᵢ; the rows sum to the energy density.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices (its quadrature points ``model.eta``).
+    q : numpy.ndarray
+        A real coefficient vector.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(model.eta), number of strains) [J/m], in the order of the section's
+        strains (:meth:`~wingaero.section.LaminateSection.strains`).
     """
     E, C = model.wing.section.strains(model.wing.chord)
     eps = np.einsum("ij,pja,a->pi", E, model.N, q)
@@ -84,17 +129,61 @@ def strain_energy_density(model, q):
 
 
 def divergence_speed(q_n, density, sweep_rad):
-    """Free-stream speed for a normal dynamic pressure: q_n = rho V^2 cos^2(Lambda) / 2 [m/s]."""
+    """The free-stream speed of a normal dynamic pressure, q_n = ½ ρ V² cos²Λ.
+
+    Parameters
+    ----------
+    q_n : float or None
+        Normal dynamic pressure [Pa].
+    density : float
+        Air density ρ [kg/m³].
+    sweep_rad : float
+        Sweep Λ [rad].
+
+    Returns
+    -------
+    float or None
+        V [m/s]; None when ``q_n`` is None or the density is zero.
+    """
     if q_n is None or density == 0:
         return None
     return float(np.sqrt(2 * q_n / density) / np.cos(sweep_rad))
 
 
 def static_response(model, flow, speed, angle_of_attack=0.0, gravity=STANDARD_GRAVITY, eta=None):
-    """Deformation under a rigid angle of attack [rad] and the weights, at free-stream ``speed``.
+    """Static deformation under a rigid angle of attack and the weights.
 
-    Solves (K - q_n A_s) q = q_n r theta_0 + f_weight (Eq. 14). Returns a Dataset of
-    h, theta, f2, g2 along eta, or raises ValueError at or beyond divergence.
+    Solves (K − q_n A_s) q = q_n r θ₀ + f_weight (the paper's Eq. 14).
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices.
+    flow : Flow
+        Free stream and aerodynamic model.
+    speed : float
+        Free-stream speed V [m/s].
+    angle_of_attack : float
+        Rigid angle of attack θ₀ [rad].
+    gravity : float
+        Gravitational acceleration along −x3 [m/s²].
+    eta : array_like, optional
+        Spanwise stations η [-]; 41 equally spaced by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``h`` [m], ``theta`` [rad], ``f2`` [rad], ``g2`` [rad/m] and ``lift`` [N/m] along
+        ``eta``; attributes ``speed``, ``dynamic_pressure_normal`` and ``angle_of_attack``.
+
+    Raises
+    ------
+    ValueError
+        When ``speed`` is at or beyond the divergence speed.
+
+    References
+    ----------
+    Gern and Librescu (2000), Eqs. (12)–(14).
     """
     wing = model.wing
     q_n = 0.5 * flow.density * (speed * np.cos(wing.sweep_rad)) ** 2

@@ -127,11 +127,38 @@ def grid_cases(data, varies):
 
 
 def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
-    """The results of :func:`wingaero.cases.analyze` over the grid of ``varies`` as a CF dataset.
+    """The results of :func:`wingaero.cases.analyze` over a grid of case-file numbers.
 
-    ``data``: the case file's dictionary; ``varies``: [(key, values)] from :func:`parse_vary`.
-    ``sensitivities``: add the flutter speed's and frequency's derivatives with respect to
-    every varied key at every point (``flutter_speed_derivative_<dimension>``, ...).
+    Parameters
+    ----------
+    data : dict
+        The case file's dictionary (:func:`wingaero.cases.read_case_data`).
+    varies : list of (str, numpy.ndarray)
+        (dotted key, values) per grid dimension, as :func:`parse_vary` returns them
+        (``("section.plies.0.angle", numpy.arange(-90, 91))``); a key's values in its unit in
+        the case file (degrees for angles).
+    engine : wingaero.engine.Engine, optional
+        Where the points run; local processes on every core by default.
+    frequencies : int
+        Natural frequencies kept per point.
+    sensitivities : bool
+        Add the flutter speed's and frequency's derivatives with respect to every varied key
+        at every point (:func:`wingaero.derivatives.flutter_derivatives`).
+
+    Returns
+    -------
+    xarray.Dataset
+        CF-1.11, one dimension per varied key (the key with dots as underscores), plus
+        ``configuration`` and ``mode``; the variables the README lists (``flutter_speed``
+        [m/s], ``natural_frequency`` [Hz], ...) and, with ``sensitivities``,
+        ``flutter_speed_derivative_<dimension>`` [m/s per unit of the key] and
+        ``flutter_frequency_derivative_<dimension>`` [Hz per unit].
+
+    Raises
+    ------
+    wingaero.cases.CaseError
+        When a grid point is not a valid case (the message names the key and the point) or
+        the grid is too large.
     """
     cases = grid_cases(data, varies)
     keys = [k for k, _ in varies] if sensitivities else None

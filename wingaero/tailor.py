@@ -58,7 +58,34 @@ def with_design(data, keys, x):
 
 
 def evaluate(data, keys, x):
-    """analyze at design ``x``: (robust margin, critical configuration, {name: results})."""
+    """The robust margin of one design: :func:`wingaero.cases.analyze` at the design ``x``.
+
+    The margin is the minimum over the case's configurations of min(V_F, V_D), where "none
+    below the search limit" counts as ``solution.max_speed``.
+
+    Parameters
+    ----------
+    data : dict
+        The case file's dictionary.
+    keys : sequence of str
+        The design's dotted case-file keys (ply angles, say).
+    x : sequence of float
+        Their values, in the case file's units (degrees for angles).
+
+    Returns
+    -------
+    margin : float
+        The robust margin [m/s].
+    critical : str
+        The configuration that sets it (``"case"`` for a case without configurations).
+    results : dict
+        Configuration name to its results, keyed as the JSON of ``wingaero analyze``.
+
+    Raises
+    ------
+    wingaero.cases.CaseError
+        When the design is not a valid case.
+    """
     case = parse_case(with_design(data, keys, x))
     res = analyze(case, 3)
     per = res.get("configurations") or {"case": {k: v for k, v in res.items() if k != "title"}}
@@ -224,12 +251,38 @@ def _refine(args):
 
 
 def tailor(data, designs, engine=None, points=None):
-    """The robust design over the box ``designs`` = [(key, lo, hi)], and the map it started from.
+    """The robust design over a box of designs, and the map it started from.
 
-    Returns (result, map): result has ``design`` (key -> value), ``margin_m_s``,
-    ``critical_configuration``, ``configurations`` (name -> flutter_speed_m_s,
-    divergence_speed_m_s, flutter_mode) and ``grid_margin_m_s`` (the map's best); map is
-    :func:`design_map` on a grid of ``points`` per key (default :data:`MAP_POINTS`).
+    A map of the robust margin (:func:`evaluate`) on a coarse grid, then a local refinement
+    from the two best map points (SLSQP on the epigraph problem, with the flutter speeds'
+    analytic gradients).
+
+    Parameters
+    ----------
+    data : dict
+        The case file's dictionary, usually with ``[[configurations]]``.
+    designs : list of (str, float, float)
+        (dotted key, lower bound, upper bound) per design variable, in the case file's units.
+    engine : wingaero.engine.Engine, optional
+        Where the map's points and the refinements run.
+    points : int, optional
+        Grid values per key of the map (default :data:`MAP_POINTS`: 37, 19 or 8 for one,
+        two or three keys).
+
+    Returns
+    -------
+    result : dict
+        ``design`` (key to value), ``margin_m_s`` [m/s], ``critical_configuration``,
+        ``configurations`` (name to ``flutter_speed_m_s``, ``divergence_speed_m_s``,
+        ``flutter_mode``) and ``grid_margin_m_s`` (the map's best) [m/s].
+    map : xarray.Dataset
+        The map (``flutter_speed``, ``divergence_speed``, ``flutter_mode``,
+        ``configuration_margin``, ``margin``, ``critical_configuration``).
+
+    References
+    ----------
+    The book's chapter "Tailoring across store configurations" and the section "Robust
+    tailoring" of its chapter "Derivation".
     """
     keys = [k for k, _, _ in designs]
     n = points or MAP_POINTS.get(len(keys), 6)

@@ -6,23 +6,77 @@ from .galerkin import Discretization, GalerkinModel
 
 
 def modes(model):
-    """Angular frequencies [rad/s] (ascending) and full coefficient vectors (columns)."""
+    """In-vacuo modes of a Galerkin model, on the exactly condensed coordinates.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        The wing's matrices.
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        Angular frequencies [rad/s], ascending.
+    q : numpy.ndarray
+        The mode shapes as full coefficient vectors, one column per mode.
+
+    Raises
+    ------
+    ValueError
+        When the matrices are numerically singular (see
+        :meth:`~wingaero.galerkin.GalerkinModel.vacuum_modes`).
+    """
     T = model.reduction()
     w2, a = model.vacuum_modes(T)
     return np.sqrt(w2), T @ a
 
 
 def natural_frequencies(wing, discretization=Discretization(), count=None):
-    """Natural frequencies [Hz], lowest first."""
+    """Natural frequencies of a wing in vacuo, at one discretization.
+
+    Parameters
+    ----------
+    wing : Wing
+        The wing, with its stores.
+    discretization : Discretization
+        Terms, basis and element layout (not refined: :func:`wingaero.convergence.certified_analysis`
+        certifies).
+    count : int, optional
+        How many to return; all by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        Frequencies [Hz], lowest first.
+    """
     omega, _ = modes(GalerkinModel(wing, discretization))
     f = omega / (2 * np.pi)
     return f if count is None else f[:count]
 
 
 def vibration_dataset(wing, discretization=Discretization(), count=5, eta=None):
-    """Frequencies and mode shapes as an xarray Dataset (dims ``mode``, ``eta``).
+    """Natural frequencies and mode shapes as a Dataset.
 
-    Each mode is scaled so that the larger of max|h|/b and max|theta| is 1, positive.
+    Each mode is scaled so that the larger of max ``abs(h)`` / b and max ``abs(theta)`` is 1,
+    positive (b the semichord).
+
+    Parameters
+    ----------
+    wing : Wing
+        The wing, with its stores.
+    discretization : Discretization
+        Terms, basis and element layout.
+    count : int
+        Number of modes, lowest first.
+    eta : array_like, optional
+        Spanwise stations η [-]; 41 equally spaced by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``mode`` (1-based, by frequency) and ``eta``; variables ``h`` [m],
+        ``theta`` [rad], ``f2`` [rad], ``g2`` [rad/m] (the shapes), ``angular_frequency``
+        [rad/s] and ``frequency`` [Hz]; attribute ``semichord`` [m].
     """
     model = GalerkinModel(wing, discretization)
     omega, q = modes(model)

@@ -16,11 +16,25 @@ class Store:
 
     Parameters
     ----------
-    position : float  eta = x2 / l of the attachment, 0 < eta <= 1 (1 = tip store)
-    mass : float  [kg]
-    cg_offset : float  epsilon = E_p / c, streamwise offset of the store CG from the
-        elastic axis, positive aft [-]
-    radius_of_gyration : float  K_p, pitch radius of gyration about the store CG [m]
+    position : float
+        η = x2 / l of the attachment [-], 0 < η ≤ 1 (1 is a tip store).
+    mass : float
+        Store mass [kg], ≥ 0.
+    cg_offset : float
+        ε = E_p / c, streamwise offset of the store's centre of gravity from the elastic axis,
+        positive aft [-].
+    radius_of_gyration : float
+        K_p, pitch radius of gyration about the store's centre of gravity [m].
+
+    Raises
+    ------
+    ValueError
+        When a field is outside its range (``stores.position`` and so on).
+
+    References
+    ----------
+    Gern and Librescu (2000), Eq. (4), corrected in the book's chapter "Derivation", section
+    "External stores".
     """
 
     position: float
@@ -39,11 +53,22 @@ class Store:
     def kinematics(self, sweep, chord):
         """Rows giving the store CG's vertical displacement and streamwise pitch from ``u``.
 
-        The store stays aligned with the free stream (Eq. 4, corrected): its nose-up
+        The store stays aligned with the free stream (the paper's Eq. 4, corrected): its nose-up
         pitch is the rotation of the wing about the streamwise-normal axis,
-        p = theta cos(Lambda) + f2 sin(Lambda), which is theta cos(Lambda) - h' sin(Lambda)
-        in the Kirchhoff limit; its CG, E_p aft of the elastic axis, moves up by
-        w = h - E_p p (book, "Store energy").
+        p = θ cos Λ + f2 sin Λ, which is θ cos Λ − h′ sin Λ in the Kirchhoff limit; its centre
+        of gravity, E_p aft of the elastic axis, moves up by w = h − E_p p (book, "Store energy").
+
+        Parameters
+        ----------
+        sweep : float
+            Λ [rad], positive swept back.
+        chord : float
+            c [m].
+
+        Returns
+        -------
+        heave, pitch : numpy.ndarray
+            w = heave · u [m per unit state] and p = pitch · u [rad per unit state].
         """
         pitch = np.zeros(len(STATE))
         pitch[IDX["theta"]] = np.cos(sweep)
@@ -69,12 +94,25 @@ class Wing:
 
     Parameters
     ----------
-    semispan : float  l, along the reference (elastic) axis [m]
-    chord : float  c, normal to the reference axis [m]
-    section : BeamSection | LaminateSection
-    sweep : float  Lambda, positive swept back [deg], |Lambda| < 90
+    semispan : float
+        l, along the reference (elastic) axis [m].
+    chord : float
+        c, normal to the reference axis [m].
+    section : BeamSection or LaminateSection
+        The cross-section, the same along the span.
+    sweep : float
+        Λ [deg], positive swept back, in (−90, 90).
     stores : tuple of Store
-    warping : "free" | "restrained"  at the root (g2 = 0, or theta' = 0 for a Kirchhoff section)
+        External stores.
+    warping : {"free", "restrained"}
+        Root warping: free, or restrained (g2 = 0, or θ′ = 0 for a Kirchhoff section).
+
+    Raises
+    ------
+    ValueError
+        When a field is outside its range, a beam's pitch inertia is below the parallel-axis
+        value, or restrained warping meets a beam without warping stiffness; the message names
+        the case-file key.
     """
 
     semispan: float
@@ -123,5 +161,16 @@ class Wing:
         return self.section.mass(self.chord)[IDX["h"], IDX["h"]] * self.semispan
 
     def with_(self, **changes):
-        """A copy with some fields replaced (stores, sweep, section, ...)."""
+        """A copy with some fields replaced.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields (``stores``, ``sweep``, ``section``, ...).
+
+        Returns
+        -------
+        Wing
+            The new, validated wing.
+        """
         return replace(self, **changes)

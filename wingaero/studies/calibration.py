@@ -51,6 +51,7 @@ UNKNOWNS = {
     "root_warping": (("restrained", "free"), ("restrained",), "1", "warping at the root", _field("warping"),
                      "the paper restrains it, but its Fig. 3 computes both"),
 }
+#: the unknowns that take numbers (the others are readings of the paper)
 CONTINUOUS = ("aspect_ratio", "thickness_ratio", "air_density", "store_radius_of_gyration")
 #: the unknowns the clean-wing landmarks depend on
 CLEAN_UNKNOWNS = ("aspect_ratio", "thickness_ratio", "air_density", "ply_angle_sense", "root_warping")
@@ -73,7 +74,20 @@ FORMER = {"aspect_ratio": 6.0, "thickness_ratio": 0.03, "air_density": 1.225, "s
 
 
 def case_point(case=None):
-    """Where a paper case (default: paper-wing.toml's) lies in the space of unknowns."""
+    """Where a paper case lies in the space of unknowns.
+
+    Parameters
+    ----------
+    case : wingaero.paper.PaperCase, optional
+        The case; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    dict
+        Unknown name (a key of :data:`UNKNOWNS`) to the case's value: ``aspect_ratio`` [-],
+        ``thickness_ratio`` [-], ``air_density`` [kg/m³], ``store_radius_of_gyration`` [-],
+        and the readings ``ply_angle_sense``, ``store_offset_reading``, ``root_warping``.
+    """
     case = case or load_paper_case()
     return {"aspect_ratio": round(2 * case.semispan / case.chord, 12),
             "thickness_ratio": round(case.thickness / case.chord, 12), "air_density": case.air_density,
@@ -117,7 +131,27 @@ def _scores(rows):
 
 
 def calibration(fast=False, engine=None):
-    """The dataset ``calibration``: mismatch over the unknowns, and the landmarks at the best set."""
+    """The dataset ``calibration``: the landmarks' mismatch over the unknowns of the paper wing.
+
+    At full resolution 1728 wings: about half an hour on 2 cores.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (combined mismatch [-] over the grid of :data:`UNKNOWNS`, and every landmark at the best sets).
+
+    References
+    ----------
+    Gern and Librescu (2000), the statements of :mod:`wingaero.landmarks`.
+    """
     base = load_paper_case()
     grid = {name: list(u[1] if fast else u[0]) for name, u in UNKNOWNS.items()}
     names = list(UNKNOWNS)
@@ -202,7 +236,23 @@ def calibration(fast=False, engine=None):
 
 
 def baseline_decision(ds):
-    """(replace, reason): whether the best set replaces the former assumption, by :data:`BASELINE_GAIN`."""
+    """Whether the best set of unknowns replaces the former assumption, by the rule fixed before the search.
+
+    It does when its calibration mismatch is below :data:`BASELINE_GAIN` of the former
+    assumption's and its held-out mismatch is not larger.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset ``calibration``.
+
+    Returns
+    -------
+    replace : bool
+        True when the best set replaces the former assumption.
+    reason : str
+        The numbers compared, in words.
+    """
     best, assumed = (float(ds.set_mismatch[i]) for i in (0, 1))
     held_best, held_assumed = (float(ds.set_held_out_mismatch[i]) for i in (0, 1))
     better = best < BASELINE_GAIN * assumed and held_best <= held_assumed

@@ -12,9 +12,29 @@ from .common import (THEORIES, _certification, _collect, _coord, _divergence, _f
                      _frequencies, _paper_parameters, _var, engine_map, ply_angles)
 
 def fig02_divergence(fast=False, engine=None, case=None):
-    """Fig. 2: normalised divergence pressure vs ply angle, swept back / straight / swept forward.
+    """The dataset ``fig02_divergence``: the paper's Fig. 2, normalised divergence pressure against ply angle.
 
-    A root above the search limit (``case.max_speed``) is reported as none, like flutter.
+    Swept back, straight and swept forward. A root above the search limit (``case.max_speed``) is
+    reported as none, like flutter.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``normalized_divergence_pressure`` [-] over ``sweep`` [deg], ``theory`` and ``ply_angle`` [deg]).
+
+    References
+    ----------
+    Gern and Librescu (2000), Fig. 2.
     """
     case = case or load_paper_case()
     phis = ply_angles(fast)
@@ -56,7 +76,27 @@ def _frequency_dataset(case, grid, shape, dims, coords, title, summary, engine):
 
 
 def fig03_warping(fast=False, engine=None, case=None):
-    """Fig. 3: the three lowest frequencies with free and restrained warping, straight clean wing."""
+    """The dataset ``fig03_warping``: the paper's Fig. 3, the three lowest frequencies with free and restrained warping.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``frequency_parameter`` ω / ω_h [-] over ``warping``, ``mode`` and ``ply_angle`` [deg]).
+
+    References
+    ----------
+    Gern and Librescu (2000), Fig. 3.
+    """
     case = case or load_paper_case()
     phis = ply_angles(fast)
     warpings = ["free", "restrained"]
@@ -70,7 +110,27 @@ def fig03_warping(fast=False, engine=None, case=None):
 
 
 def fig04_05_store_frequencies(fast=False, engine=None, case=None):
-    """Figs. 4-5: the three lowest frequencies for each store combination, Lambda = 0 and 45 deg."""
+    """The dataset ``fig04_05_store_frequencies``: the paper's Figs. 4–5, frequencies with each store combination.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``frequency_parameter`` [-] of the three lowest modes over ``configuration``, ``sweep`` 0 and 45° and ``ply_angle``).
+
+    References
+    ----------
+    Gern and Librescu (2000), Figs. 4 and 5.
+    """
     case = case or load_paper_case()
     phis = ply_angles(fast)
     sweeps = np.array([0.0, 45.0])
@@ -91,7 +151,27 @@ def _flutter_sweep(case, phis, sweeps, configurations, theories, engine, desc):
 
 
 def fig06_07_clean_flutter(fast=False, engine=None, case=None):
-    """Figs. 6-7: clean-wing flutter speed and frequency vs ply angle for several sweep angles."""
+    """The dataset ``fig06_07_clean_flutter``: the paper's Figs. 6–7, clean-wing flutter against ply angle.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``flutter_speed_parameter`` λ_F and ``flutter_frequency_parameter`` Ω_F [-] over ``sweep`` and ``ply_angle``, both theories).
+
+    References
+    ----------
+    Gern and Librescu (2000), Figs. 6 and 7.
+    """
     case = case or load_paper_case()
     phis = ply_angles(fast)
     sweeps = np.array([0.0, 15.0, 30.0, 45.0])
@@ -121,14 +201,54 @@ def _store_flutter(fast, engine, case, sweep, title, summary):
 
 
 def fig08_09_store_flutter(fast=False, engine=None, case=None):
-    """Figs. 8-9: flutter of the straight wing with each store combination."""
+    """The dataset ``fig08_09_store_flutter``: the paper's Figs. 8–9, flutter of the straight wing with each store combination.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (λ_F, Ω_F [-] and the critical branch over ``configuration`` and ``ply_angle``).
+
+    References
+    ----------
+    Gern and Librescu (2000), Figs. 8 and 9.
+    """
     return _store_flutter(fast, engine, case, 0.0, "Figs. 8-9: store flutter, straight wing",
                           "Flutter speed, frequency and critical branch of the straight paper wing against ply angle "
                           "for each store combination of Table 1.")
 
 
 def fig11_12_store_flutter(fast=False, engine=None, case=None):
-    """Figs. 11-12: flutter of the 45-deg swept-back wing with each store combination."""
+    """The dataset ``fig11_12_store_flutter``: the paper's Figs. 11–12, flutter of the 45° swept-back wing with each store combination.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (λ_F, Ω_F [-] and the critical branch over ``configuration`` and ``ply_angle``).
+
+    References
+    ----------
+    Gern and Librescu (2000), Figs. 11 and 12.
+    """
     return _store_flutter(fast, engine, case, 45.0, "Figs. 11-12: store flutter, 45 deg swept back",
                           "Flutter speed, frequency and critical branch of the 45 deg swept-back paper wing against "
                           "ply angle for each store combination of Table 1.")
@@ -144,7 +264,27 @@ def _damping_curves(args):
 
 
 def fig10_hump(fast=False, engine=None, case=None):
-    """Fig. 10: damping of the lowest branches vs lambda near the flutter-boundary jump (tip store)."""
+    """The dataset ``fig10_hump``: the paper's Fig. 10, damping of the lowest branches near the flutter-boundary jump.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``delta`` = Re(p) / ω_h [-] over ``speed_parameter`` λ, ``ply_angle``, ``configuration`` and ``mode``).
+
+    References
+    ----------
+    Gern and Librescu (2000), Fig. 10.
+    """
     case = case or load_paper_case()
     phis = ply_angles(fast, 1.0, 5.0, 0.0, 20.0)
     lam = np.arange(0.5, 80.0 + 1e-9, 2.0 if fast else 0.5)
@@ -214,7 +354,21 @@ def _sensitivity_point(args):
 
 
 def sensitivity(fast=False, engine=None):
-    """The paper's landmarks under one-at-a-time changes of the assumed geometry and flow."""
+    """The dataset ``sensitivity``: the paper's figures under one-at-a-time changes of the assumed wing and flow.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``flutter_speed_parameter`` [-], ``flutter_mode`` and ``omega_h`` [rad/s] over ``variant`` (:func:`sensitivity_variants`), ``condition`` and ``ply_angle`` [deg]).
+    """
     base = load_paper_case()
     phis = ply_angles(fast, 5.0, 15.0, 0.0, 90.0)
     changes = sensitivity_variants(base)

@@ -41,18 +41,33 @@ class HollowellPlate:
 
     Parameters
     ----------
-    semispan, chord : float  clamped span and chord [m] (transcribed: 305 mm x 76 mm)
-    ply_thickness : float  [m] (transcribed: 0.134 mm, six plies)
-    E1, E2, G12, nu12 : float  the ply's "Turner" properties of the thesis's analyses [Pa, -] (transcribed)
-    transverse_shear_modulus : float  G13 [Pa]; not transcribed. Assumed equal to G12 (a transversely
-        isotropic ply shears like its plane containing the fibres)
-    transverse_shear_ratio : float  G23 / G13 [-]; not transcribed, assumed 1 (as wingaero.materials)
-    density : float  ply density [kg/m^3]; not transcribed. 1520 gives the 11 Hz first bending of the
-        [0_2/90]s plate the transcription mentions (an assumption)
-    air_density : float  [kg/m^3]; the tests ran at about sea level, not tabulated: 1.225 assumed
-    warping : "restrained" | "free"  the root is clamped by a bonded tab: restrained
-    chordwise : "rigid" | "free"  the plate-beam's chord (wingaero.section.LaminateSection)
-    max_speed : float  flutter and divergence search limit [m/s]
+    semispan, chord : float
+        Clamped span and chord [m] (transcribed: 305 mm by 76 mm).
+    ply_thickness : float
+        [m] (transcribed: 0.134 mm, six plies).
+    E1, E2, G12, nu12 : float
+        The ply's "Turner" properties of the thesis's analyses [Pa, Pa, Pa, -] (transcribed:
+        98 GPa, 7.9 GPa, 5.6 GPa and 0.28).
+    transverse_shear_modulus : float
+        G13 [Pa]; not transcribed. Assumed equal to G12, 5.6 GPa (a transversely isotropic ply
+        shears like its plane containing the fibres).
+    transverse_shear_ratio : float
+        G23 / G13 [-]; not transcribed, assumed 1 (as :mod:`wingaero.materials`).
+    density : float
+        Ply density [kg/m³]; not transcribed. 1520 gives the 11 Hz first bending of the
+        [0₂/90]s plate the transcription mentions (an assumption).
+    air_density : float
+        [kg/m³]; the tests ran at about sea level, not tabulated: 1.225 assumed.
+    warping : {"restrained", "free"}
+        The root is clamped by a bonded tab: restrained.
+    chordwise : {"rigid", "free"}
+        The plate-beam's chord (:class:`wingaero.section.LaminateSection`).
+    max_speed : float
+        Flutter and divergence search limit [m/s], 60 by default.
+
+    References
+    ----------
+    Hollowell and Dugundji (1984); Hollowell (1981).
     """
 
     semispan: float = 0.305
@@ -77,7 +92,19 @@ class HollowellPlate:
                         nu12=self.nu12, density=self.density)
 
     def wing(self, layup):
-        """The plate of ``layup``: Hollowell's angles [deg] of one half of the symmetric stack, outside in."""
+        """The plate of one layup.
+
+        Parameters
+        ----------
+        layup : sequence of float
+            Hollowell's angles [deg] of one half of the symmetric stack, outside in (a value of
+            :data:`LAYUPS`).
+
+        Returns
+        -------
+        wingaero.wing.Wing
+            The clamped plate.
+        """
         half = [Ply(self.material, fibre_angle(theta), self.ply_thickness) for theta in layup]
         section = LaminateSection(tuple(half + half[::-1]), chordwise=self.chordwise)
         return Wing(self.semispan, self.chord, section, warping=self.warping)
@@ -87,8 +114,22 @@ class HollowellPlate:
 
 
 def fibre_angle(theta):
-    """Our ply angle (counter-clockwise from the chordwise x1 axis) [deg] of Hollowell's ``theta`` [deg]
-    (from the span axis, + wash-out: fibres swept forward of it)."""
+    """Our ply angle of Hollowell's fibre angle.
+
+    Parameters
+    ----------
+    theta : float
+        Hollowell's angle [deg], from the span axis, positive wash-out (fibres swept forward of it).
+
+    Returns
+    -------
+    float
+        Our ply angle [deg], counter-clockwise from the chordwise x1 axis.
+
+    References
+    ----------
+    Hollowell and Dugundji (1984).
+    """
     return 90.0 + theta
 
 
@@ -120,8 +161,21 @@ MODES = 4
 
 
 def bending_twist_coupling(wing):
-    """K of the Kirchhoff-limit beam [N m^2], in 1/2 (EI h''^2 + 2 K h'' theta' + GJ theta'^2):
-    K < 0 is wash-in (bending up twists nose up), K > 0 wash-out."""
+    """The bending–twist coupling K of a plate's Kirchhoff-limit beam.
+
+    K as in ½ (EI h″² + 2 K h″ θ′ + GJ θ′²): K < 0 is wash-in (bending up twists nose up),
+    K > 0 wash-out.
+
+    Parameters
+    ----------
+    wing : wingaero.wing.Wing
+        A wing with a laminate section.
+
+    Returns
+    -------
+    float
+        K [N m²].
+    """
     return wing.section.beam_equivalent(wing.chord)["coupling_stiffness"]
 
 
@@ -143,8 +197,27 @@ def _point(args):
 
 
 def hollowell(fast=False, engine=None):
-    """The dataset ``hollowell``: the plates computed beside the measurements, a layup-angle sweep of
-    [theta_2/0]s and the sensitivity to the unknown inputs."""
+    """The dataset ``hollowell``: the plates computed beside the wind-tunnel measurements.
+
+    Also a layup-angle sweep of [θ₂/0]s and the sensitivity to the unknown inputs.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (flutter and divergence speeds [m/s] and frequencies [Hz] per plate, computed and measured).
+
+    References
+    ----------
+    Hollowell and Dugundji (1984); Hollowell (1981).
+    """
     plates, slopes = list(LAYUPS), list(LIFT_SLOPES)
     angles = np.arange(-90.0, 90.1, 30.0 if fast else 2.0)
     perturbations = list(PERTURBATIONS)

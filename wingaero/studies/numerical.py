@@ -57,7 +57,25 @@ def _store_convergence(args):
 
 
 def numerical_checks(fast=False, engine=None, case=None):
-    """Convergence and conditioning in the number of terms, and the swept apparent-mass variants."""
+    """The dataset ``numerical_checks``: convergence and conditioning in the number of terms.
+
+    Also the store case's element layouts and the two readings of the swept apparent mass.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+    case : wingaero.paper.PaperCase, optional
+        The paper wing; ``paper-wing.toml``'s by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (frequencies, flutter speed and the Gram condition number over ``terms`` and ``basis``, and the swept apparent-mass variants).
+    """
     case = case or load_paper_case()
     terms = np.arange(2, 17, 2 if fast else 1)
     bases = ["legendre", "monomial"]

@@ -21,7 +21,21 @@ LAMINATES = {1: (5.0, 30.0), 2: (10.0, 30.0), 3: (180.0 / 7, 60.0)}
 
 
 def laminate(data, plies):
-    """The paper wing's case dictionary with ``plies`` equally thick plies of its total thickness."""
+    """The paper wing's case dictionary as a laminate of several equally thick plies.
+
+    Parameters
+    ----------
+    data : dict
+        The paper wing's case dictionary (one ply).
+    plies : int
+        The number of plies, which share the total thickness; each takes the first ply's
+        material and angle.
+
+    Returns
+    -------
+    dict
+        A new case dictionary (``data`` is not changed).
+    """
     out = copy.deepcopy(data)
     ply = out["section"]["plies"][0]
     total = sum(p["thickness"] for p in out["section"]["plies"])
@@ -30,7 +44,25 @@ def laminate(data, plies):
 
 
 def tailoring(fast=False, engine=None):
-    """Single-ply and two-ply maps of every configuration's margin, and the robust one-, two- and three-ply optima."""
+    """The dataset ``tailoring``: maps of every configuration's margin and the robust optima.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (single-ply and two-ply maps of ``configuration_margin`` and ``margin`` [m/s], and the robust one-, two- and three-ply designs).
+
+    References
+    ----------
+    The book's chapter "Tailoring across store configurations".
+    """
     data = read_case_data(CASE_FILE)
     sign = -1.0 if load_paper_case().ply_angle_sense == "clockwise" else 1.0  # fibre angle = sign * phi
     phis = np.arange(-90.0, 90.0 + 1e-9, 10.0 if fast else 1.0)

@@ -99,8 +99,24 @@ def _landmark_point(case):
 
 
 def shear_thickness(fast=False, engine=None):
-    """The dataset ``shear_thickness``: the Kirchhoff-over-shear excess against t/c and AR, the visible
-    thickness, and every landmark at it."""
+    """The dataset ``shear_thickness``: the Kirchhoff-over-shear excess against thickness and aspect ratio.
+
+    Also the thickness ratio at which the excess becomes visible (:data:`wingaero.landmarks.VISIBLE`)
+    and every landmark at it.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (the relative excesses [-] of the Kirchhoff flutter and divergence speeds over ``thickness_ratio`` and ``aspect_ratio``, the visible thickness and its landmarks).
+    """
     base = load_paper_case()
     calibrated = case_point(base)["aspect_ratio"]
     thickness = np.array(FAST_THICKNESS if fast else THICKNESS)
@@ -191,13 +207,27 @@ def shear_thickness(fast=False, engine=None):
 
 
 def scaling_fit(ds, fit_range=(0.02, 0.06), ar_thickness=0.12):
-    """The computed excess against the scaling of the book's Eq. (eq-shear-scaling).
+    """The computed excess against the scaling law of the shear effect (the book's chapter "Assumptions").
 
-    Returns the exponent of t/c fitted (least squares in log-log) to each excess at the calibrated
-    aspect ratio over ``fit_range``, the flutter-speed exponent over the whole range, epsilon_t =
-    12 D66 / (c^2 A44) of the thickest wing at phi = 0, and, with three or more aspect ratios, the fit
-    A + B / AR^2 of the flutter-speed excess at t/c = ``ar_thickness`` with its largest residual over
-    the largest excess.
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset ``shear_thickness``.
+    fit_range : (float, float)
+        The thickness ratios t/c [-] of the power-law fit.
+    ar_thickness : float
+        The thickness ratio [-] at which the aspect-ratio fit is made.
+
+    Returns
+    -------
+    dict
+        ``flutter_speed_excess``, ``flutter_frequency_excess``, ``divergence_speed_excess``: the
+        exponent of t/c fitted (least squares in log–log) to each excess at the calibrated
+        aspect ratio over ``fit_range``; ``flutter_speed_excess_whole``: that exponent over the
+        whole range; ``epsilon_t_max``: ε_t = 12 D66 / (c² A44) of the thickest wing at φ = 0
+        [-]; with three or more aspect ratios ``A``, ``B`` of the fit A + B / AR² of the
+        flutter-speed excess at ``ar_thickness`` and ``ar_residual``, its largest residual over
+        the largest excess [-].
     """
     cal = ds.sel(aspect_ratio=ds.attrs["calibrated_aspect_ratio"])
     t = cal.thickness_ratio.values

@@ -16,14 +16,49 @@ from .common import _certification, _collect, _coord, _var, engine_map
 
 GOLAND = dict(bending_stiffness=9.77e6, torsional_stiffness=0.987e6, mass_per_length=35.71,
               elastic_axis=0.33, center_of_gravity=0.43, pitch_inertia=8.64)
+#: Goland's semispan and chord [m] (20 ft by 6 ft)
 GOLAND_GEOMETRY = dict(semispan=6.096, chord=1.8288)
 
 def goland_wing(**section):
+    """Goland's uniform cantilever wing (a beam section, no stores).
+
+    Parameters
+    ----------
+    **section
+        Fields of :class:`~wingaero.section.BeamSection` to replace (``coupling_stiffness``, ...).
+
+    Returns
+    -------
+    wingaero.wing.Wing
+        Semispan 6.096 m, chord 1.8288 m, Goland's stiffnesses and inertia.
+
+    References
+    ----------
+    Goland (1945).
+    """
     return Wing(**GOLAND_GEOMETRY, section=BeamSection(**{**GOLAND, **section}))
 
 
 def goland_vg(fast=False, engine=None):
-    """V-g and V-f of Goland's wing (p-k, six branches, certified), 5 to 200 m/s."""
+    """The dataset ``goland_vg``: V–g and V–f of Goland's wing (p-k, six branches, certified), 5 to 200 m/s.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``damping`` [-] and ``frequency`` [Hz] over ``speed`` [m/s] and ``mode``).
+
+    References
+    ----------
+    Goland (1945).
+    """
     speeds = np.arange(5.0, 200.0 + 1e-9, 5.0 if fast else 1.0)
     system, p, error, ok = certified_pk_sweep(goland_wing(), Flow(), speeds, branches=6)
     ds = system.vg_dataset(speeds, roots=p)
@@ -56,7 +91,28 @@ def _goland_terms(args):
 
 
 def goland_convergence(fast=False, engine=None):
-    """Goland's wing: frequencies and flutter vs Galerkin terms, exact and rational C(k), with the exact solution."""
+    """The dataset ``goland_convergence``: Goland's wing against the number of Galerkin terms.
+
+    Frequencies and flutter with the exact and the rational Theodorsen function, beside the exact
+    (transfer-matrix) solution.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (``angular_frequency`` [rad/s], ``flutter_speed`` [m/s] and their p-k and exact counterparts over ``terms`` and ``theodorsen``).
+
+    References
+    ----------
+    Goland (1945); Gern and Librescu (2000), Eq. (18) for the rational C(k).
+    """
     terms = np.arange(2, 13, 2 if fast else 1)
     kinds = ["exact", "rational"]
     out = engine_map(engine, _goland_terms, [(n, k) for n in terms for k in kinds], "Goland")
@@ -116,7 +172,25 @@ def _tip_point(args):
 
 
 def tip_weight(fast=False, engine=None):
-    """Goland's wing with a tip weight: Galerkin vs the exact solution, mass sweep and convergence."""
+    """The dataset ``tip_weight``: Goland's wing with a tip weight, Galerkin against the exact solution.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (angular frequencies [rad/s] and flutter speed [m/s] over the tip weight's ``mass_ratio`` and ``cg_offset``, and over ``terms``, beside the exact solution's).
+
+    References
+    ----------
+    Goland and Luke (1948).
+    """
     ratios = np.round(np.arange(0.0, 0.5 + 1e-9, 0.1 if fast else 0.05), 10)
     eps = np.array([0.0, 0.1])
     terms = np.arange(2, 11, 2 if fast else 1)
@@ -184,7 +258,25 @@ def _interior_point(args):
 
 
 def interior_stores(fast=False, engine=None):
-    """Stores inside the span: certified Galerkin (elements) and the paper's single polynomial against the exact solution."""
+    """The dataset ``interior_stores``: stores inside the span, against the exact solution.
+
+    Parameters
+    ----------
+    fast : bool
+        The fast grid: a subset of the full grid's coordinates, so that a fast run can be
+        checked against the committed file.
+    engine : wingaero.engine.Engine, optional
+        Where the grid points run; local processes on every core by default.
+
+    Returns
+    -------
+    xarray.Dataset
+        The finalized CF-1.11 dataset (angular frequencies [rad/s] and flutter speeds [m/s] over ``section`` and the store's ``position``: certified elements, the paper's single polynomial and the exact solution).
+
+    References
+    ----------
+    Runyan and Watkins (1950) for a mass anywhere on the span.
+    """
     positions = np.array([0.25, 0.75] if fast else [0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9])
     grid = [(sec, x) for sec in INTERIOR_SECTIONS for x in positions]
     out = engine_map(engine, _interior_point, grid, "interior stores")
