@@ -17,7 +17,7 @@ from .validation import TIP_GYRATION, goland_wing
 
 __all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "calibration", "figures", "hollowell", "numerical", "tailoring", "thickness", "validation"]
 
-#: dataset name (cited: stable) -> the function that computes it, in the order ``reproduce`` runs them
+#: dataset name (cited, so stable) -> the function that computes it, in the order ``reproduce`` runs them
 STUDIES = {
     "goland_vg": validation.goland_vg,
     "goland_convergence": validation.goland_convergence,

@@ -55,7 +55,7 @@ UNKNOWNS = {
 CONTINUOUS = ("aspect_ratio", "thickness_ratio", "air_density", "store_radius_of_gyration")
 #: the unknowns the clean-wing landmarks depend on
 CLEAN_UNKNOWNS = ("aspect_ratio", "thickness_ratio", "air_density", "ply_angle_sense", "root_warping")
-#: decided before the search: a set replaces the former assumption (paper-wing.toml) when its calibration
+#: decided before the search, a set replaces the former assumption (paper-wing.toml) when its calibration
 #: mismatch is below BASELINE_GAIN of the former assumption's and its held-out mismatch is not larger
 BASELINE_GAIN = 0.75
 
@@ -68,7 +68,7 @@ def paper_case(point, base=None):
     return case
 
 
-#: the wing assumed before the calibration (AR 6, t/c 3 %, sea level, K_p = 0.25 c): the "former" set
+#: the wing assumed before the calibration (AR 6, t/c 3 %, sea level, K_p = 0.25 c), the "former" set
 FORMER = {"aspect_ratio": 6.0, "thickness_ratio": 0.03, "air_density": 1.225, "store_radius_of_gyration": 0.25,
           "ply_angle_sense": "clockwise", "store_offset_reading": "aft", "root_warping": "restrained"}
 

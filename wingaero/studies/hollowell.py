@@ -31,7 +31,7 @@ SOURCE_PAPER = ("Hollowell, S. J. and Dugundji, J., Aeroelastic Flutter and Dive
 SOURCE_THESIS = "Hollowell, S. J., S.M. thesis, Massachusetts Institute of Technology, 1981"
 TRANSCRIPTION = ("values as transcribed from the thesis in a secondary source (nrdptel/fusionspace-eridanus, "
                  "docs/research/flutter-measured-onsets.md), not read from the thesis itself")
-#: the tunnel's top speed [m/s]: "did not flutter" means none up to it
+#: the tunnel's top speed [m/s]; "did not flutter" means none up to it
 TUNNEL_TOP_SPEED = 32.0
 
 
@@ -133,7 +133,7 @@ def fibre_angle(theta):
     return 90.0 + theta
 
 
-#: the plates, by name: Hollowell's angles of the outer half of the stack, outside in
+#: the plates, by name, as Hollowell's angles of the outer half of the stack, outside in
 LAYUPS = {
     "[0_2/90]s": (0.0, 0.0, 90.0),
     "[+15_2/0]s": (15.0, 15.0, 0.0), "[-15_2/0]s": (-15.0, -15.0, 0.0),

@@ -143,7 +143,7 @@ def goland_convergence(fast=False, engine=None):
                     "exact and the rational Theodorsen function, beside the exact (transfer-matrix) solution.")
 
 
-#: Tip weight of the Goland-wing tip-weight cases: K_p = 0.2 c (our choice, documented in the book).
+#: radius of gyration of the Goland-wing tip weights over the chord, K_p = 0.2 c (our choice, documented in the book)
 TIP_GYRATION = 0.2
 
 
