@@ -1,0 +1,107 @@
+"""The API reference (book/20-api.md) covers the stable Python interface the README names.
+
+Read from the page's autodoc directives, without building the book (tests/test_html.py builds it
+strictly and checks the rendered page like every other): each name of the README's paragraph "The
+stable Python interface" must exist in the package and be documented by the page, either listed in
+an ``automodule``'s ``:members:``, given its own ``autodata``/``autoclass``/``autofunction``, or
+picked up by a bare ``:members:`` (then it needs a docstring of its own and must not be excluded).
+"""
+import importlib
+import inspect
+from pathlib import Path
+import re
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: names the page leaves out until their docstrings pass the strict build and tests/test_html.py
+#: (strict xfail: the test fails once a name is documented, so that it is removed from here)
+PENDING = {
+    "wingaero.cases.flutter_shape_dataset": "its docstring's max|h| / b and max|theta| reads as a pipe table",
+}
+
+
+def readme_names():
+    """Every dotted name of the README's stable-interface paragraph: `wingaero.mod` sets the module
+    that the bare names after it belong to; `wingaero.mod.name` names one and sets its module."""
+    text = (ROOT / "README.md").read_text()
+    paragraph = re.search(r"\*\*The stable Python interface\.\*\*(.*?)\n\n", text, re.S).group(1)
+    names, module = [], None
+    for token in re.findall(r"`([^`]+)`", paragraph):
+        if token.startswith("wingaero."):
+            try:
+                importlib.import_module(token)
+                module = token
+                names.append(token)
+                continue
+            except ModuleNotFoundError:
+                module, _, token = token.rpartition(".")
+        assert module is not None, f"README: {token!r} comes before any module"
+        names.append(f"{module}.{token}")
+    return names
+
+
+def page_directives():
+    """(directive, target, options) of every autodoc directive of the API page."""
+    text = (ROOT / "book" / "20-api.md").read_text()
+    blocks = re.findall(r"^```\{eval-rst\}\n(.*?)^```", text, re.S | re.M)
+    found = []
+    for block in blocks:
+        for m in re.finditer(r"^\.\. (auto\w+):: ([\w.]+)[^\n]*\n((?:   :[^\n]*\n)*)", block, re.M):
+            options = dict(re.findall(r"   :([\w-]+):[ ]?([^\n]*)", m.group(3)))
+            found.append((m.group(1), m.group(2), options))
+    return found
+
+
+def split(value):
+    return {n.strip() for n in value.split(",") if n.strip()}
+
+
+def documented(name, directives):
+    module, _, attr = name.rpartition(".")
+    for kind, target, options in directives:
+        if target == name:
+            return True
+        if kind != "automodule" or target != module or "members" not in options:
+            continue
+        if options["members"]:
+            if attr in split(options["members"]):
+                return True
+            continue
+        obj = getattr(importlib.import_module(module), attr)
+        own = getattr(obj, "__module__", None) == module and inspect.getdoc(obj)
+        if own and attr not in split(options.get("exclude-members", "")):
+            return True
+    return False
+
+
+def cases():
+    for name in readme_names():
+        if name in PENDING:
+            yield pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=PENDING[name]))
+        else:
+            yield name
+
+
+def test_readme_names_a_stable_interface():
+    names = readme_names()
+    assert len(names) > 40, names
+    assert "wingaero.cases.analyze" in names and "wingaero.studies.STUDIES" in names
+
+
+@pytest.mark.parametrize("name", list(cases()))
+def test_readme_name_exists_and_is_on_the_api_page(name):
+    try:
+        importlib.import_module(name)
+    except ModuleNotFoundError:
+        module, _, attr = name.rpartition(".")
+        assert hasattr(importlib.import_module(module), attr), f"README names {name}, which does not exist"
+    assert documented(name, page_directives()), f"README names {name}, which book/20-api.md does not document"
+
+
+def test_every_module_of_the_page_exists_and_is_documented_once():
+    modules = [target for kind, target, _ in page_directives() if kind == "automodule"]
+    assert len(modules) == len(set(modules)), "a module is documented twice (duplicate object descriptions)"
+    for module in modules:
+        assert importlib.import_module(module).__doc__, f"{module} has no module docstring"
