@@ -1,11 +1,14 @@
-"""The API reference (book/20-api.md) covers the stable Python interface the README names.
+"""The API reference (book/20-api.md) covers the stable Python interface the README and the book use.
 
 Read from the page's autodoc directives, without building the book (tests/test_html.py builds it
 strictly and checks the rendered page like every other): each name of the README's paragraph "The
-stable Python interface" must exist in the package and be documented by the page, either listed in
-an ``automodule``'s ``:members:``, given its own ``autodata``/``autoclass``/``autofunction``, or
-picked up by a bare ``:members:`` (then it needs a docstring of its own and must not be excluded).
+stable Python interface", and each ``wingaero`` name a chapter imports or mentions, must exist in
+the package and be documented by the page, either listed in an ``automodule``'s ``:members:``,
+given its own ``autodata``/``autoclass``/``autofunction``, or picked up by a bare ``:members:``
+(then it needs a docstring or ``#:`` comment of its own and must not be excluded). A name a
+package re-exports counts where it is defined.
 """
+import functools
 import importlib
 import inspect
 from pathlib import Path
@@ -42,6 +45,19 @@ def readme_names():
     return names
 
 
+def book_names():
+    """Every ``wingaero`` name the chapters import (``from wingaero.x import a, b as c``) or mention
+    (```wingaero.x.y```), MyST comments left out."""
+    names = set()
+    for chapter in sorted((ROOT / "book").glob("*.md")):
+        text = "\n".join(line for line in chapter.read_text().splitlines() if not line.startswith("%"))
+        for m in re.finditer(r"from (wingaero(?:\.\w+)*) import ([^\n#]+)", text):
+            names |= {f"{m.group(1)}.{part.split(' as ')[0].strip('() ')}" for part in m.group(2).split(",")}
+        names |= set(re.findall(r"`(wingaero(?:\.\w+)+)`", text))
+    return sorted(names)
+
+
+@functools.cache
 def page_directives():
     """(directive, target, options) of every autodoc directive of the API page."""
     text = (ROOT / "book" / "20-api.md").read_text()
@@ -51,17 +67,37 @@ def page_directives():
         for m in re.finditer(r"^\.\. (auto\w+):: ([\w.]+)[^\n]*\n((?:   :[^\n]*\n)*)", block, re.M):
             options = dict(re.findall(r"   :([\w-]+):[ ]?([^\n]*)", m.group(3)))
             found.append((m.group(1), m.group(2), options))
-    return found
+    return tuple(found)
 
 
 def split(value):
     return {n.strip() for n in value.split(",") if n.strip()}
 
 
-def documented(name, directives):
-    module, _, attr = name.rpartition(".")
+def has_doc_comment(module, attr):
+    """Whether the assignment of ``attr`` in ``module``'s source follows a ``#:`` comment (autodoc's doc comment)."""
+    source = _source(module)
+    return re.search(rf"^#:[^\n]*\n(?:[\w, ]*\b)?{attr}\b[\w, ]*=", source, re.M) is not None
+
+
+@functools.cache
+def _source(module):
+    return inspect.getsource(importlib.import_module(module))
+
+
+@functools.cache
+def is_module(name):
+    try:
+        importlib.import_module(name)
+        return True
+    except ModuleNotFoundError:
+        return False
+
+
+def entry(module, attr, obj, directives):
+    """Whether the page documents ``attr`` as a member of ``module``."""
     for kind, target, options in directives:
-        if target == name:
+        if target == f"{module}.{attr}":
             return True
         if kind != "automodule" or target != module or "members" not in options:
             continue
@@ -69,15 +105,32 @@ def documented(name, directives):
             if attr in split(options["members"]):
                 return True
             continue
-        obj = getattr(importlib.import_module(module), attr)
-        own = getattr(obj, "__module__", None) == module and inspect.getdoc(obj)
+        if inspect.isfunction(obj) or inspect.isclass(obj):
+            own = obj.__module__ == module and inspect.getdoc(obj)
+        else:
+            own = has_doc_comment(module, attr)
         if own and attr not in split(options.get("exclude-members", "")):
             return True
     return False
 
 
+def documented(name, directives):
+    if is_module(name):
+        return any(kind == "automodule" and target == name for kind, target, _ in directives)
+    module, _, attr = name.rpartition(".")
+    obj = getattr(importlib.import_module(module), attr)
+    if entry(module, attr, obj, directives):
+        return True
+    # a re-export counts where it is defined
+    if inspect.isfunction(obj) or inspect.isclass(obj):
+        return obj.__module__ != module and entry(obj.__module__, attr, obj, directives)
+    homes = {target for kind, target, _ in directives if kind == "automodule" and target != module
+             and getattr(importlib.import_module(target), attr, None) is obj}
+    return any(entry(home, attr, obj, directives) for home in homes)
+
+
 def cases():
-    for name in readme_names():
+    for name in sorted(set(readme_names()) | set(book_names())):
         if name in PENDING:
             yield pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=PENDING[name]))
         else:
@@ -90,14 +143,18 @@ def test_readme_names_a_stable_interface():
     assert "wingaero.cases.analyze" in names and "wingaero.studies.STUDIES" in names
 
 
+def test_the_book_names_its_interface():
+    names = book_names()
+    assert len(names) > 60, names
+    assert "wingaero.reproduce.generate" in names and "wingaero.claims.bands" in names
+
+
 @pytest.mark.parametrize("name", list(cases()))
-def test_readme_name_exists_and_is_on_the_api_page(name):
-    try:
-        importlib.import_module(name)
-    except ModuleNotFoundError:
+def test_name_exists_and_is_on_the_api_page(name):
+    if not is_module(name):
         module, _, attr = name.rpartition(".")
-        assert hasattr(importlib.import_module(module), attr), f"README names {name}, which does not exist"
-    assert documented(name, page_directives()), f"README names {name}, which book/20-api.md does not document"
+        assert hasattr(importlib.import_module(module), attr), f"{name} is used but does not exist"
+    assert documented(name, page_directives()), f"{name} is used, but book/20-api.md does not document it"
 
 
 def test_every_module_of_the_page_exists_and_is_documented_once():

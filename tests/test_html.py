@@ -252,7 +252,8 @@ def too_wide(page, tmp_path, retry=True):
                              capture_output=True, text=True, timeout=180)
     finally:
         probe.unlink()
-    m = re.search(r'<pre id="width-probe">(.*?)</pre>', res.stdout, re.S)
+    # the theme may add attributes (tabindex) to a pre it finds after the page loaded
+    m = re.search(r'<pre id="width-probe"[^>]*>(.*?)</pre>', res.stdout, re.S)
     if m is None and retry:  # the load event can miss Chromium's virtual-time budget on a slow machine
         return too_wide(page, tmp_path, retry=False)
     assert m, f"{page.name}: the width probe did not run"
