@@ -90,7 +90,7 @@ class Flow:
     References
     ----------
     Barmby, Cunningham and Garrick (1951) and Yates (1966) for the strip theory of swept
-    wings; Gern and Librescu (2000), Eqs. (12) and (15)–(18).
+    wings; Gern and Librescu (2000), Eqs. (12) and (16)–(18).
     """
 
     density: float = 1.225
@@ -202,7 +202,8 @@ class StripTheory:
     References
     ----------
     Barmby, Cunningham and Garrick (1951), as coded by Yates (1966); Gern and Librescu
-    (2000), Eqs. (15)–(20).
+    (2000), Eqs. (16)–(20), whose signs differ from ours (book, chapter "Derivation", section
+    "Unsteady strip theory with sweep").
     """
 
     def __init__(self, model, flow, T=None):

@@ -202,7 +202,7 @@ def laminate_stiffness(plies):
 
     References
     ----------
-    Jones (1999), Mechanics of Composite Materials, section 4.2.
+    Jones (1999), Mechanics of Composite Materials, chapter 4 (classical lamination theory).
     """
     if len(plies) == 0:
         raise ValueError("section.plies: at least one ply is required")

@@ -281,8 +281,8 @@ def tailor(data, designs, engine=None, points=None):
 
     References
     ----------
-    The book's chapter "Tailoring across store configurations" and the section "Robust
-    tailoring" of its chapter "Derivation".
+    The book's chapter "Tailoring across store configurations", and "Robust tailoring" in its
+    chapter "Derivation", section "Sensitivities".
     """
     keys = [k for k, _, _ in designs]
     n = points or MAP_POINTS.get(len(keys), 6)

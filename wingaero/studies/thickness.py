@@ -207,7 +207,10 @@ def shear_thickness(fast=False, engine=None):
 
 
 def scaling_fit(ds, fit_range=(0.02, 0.06), ar_thickness=0.12):
-    """The computed excess against the scaling law of the shear effect (the book's chapter "Assumptions").
+    """The computed excess against the scaling law of the shear effect.
+
+    The law is the book's (chapter "Derivation", section "How the shear effect scales with
+    thickness").
 
     Parameters
     ----------
