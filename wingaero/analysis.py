@@ -233,7 +233,7 @@ def flutter_shape_dataset(case, result, eta=None):
     The neutral k-method eigenvector at the certified flutter point, on the discretization it was
     certified at, gives h(eta) and theta(eta) as complex amplitudes of the motion
     Re[(h, theta) exp(i omega_F t)], scaled together (their ratio is the eigenvector's) so that the
-    larger of max|h| / b and max|theta| is 1, and turned so that that entry is real and positive.
+    larger of max abs(h) / b and max abs(theta) is 1, and turned so that this entry is real and positive.
 
     Parameters
     ----------

@@ -59,9 +59,9 @@ class Level:
 def relative_change(a, b):
     """Relative difference of two results of the same quantity (arrays elementwise).
 
-    None against None is 0 (both say "does not exist"); None against a number is inf;
-    integers (branch labels) are 0 when equal and inf otherwise; arrays of unequal
-    length are inf where one lacks an entry.
+    None against None is 0 (both say "does not exist"); None against a number is infinite;
+    integers (branch labels) are 0 when equal and infinite otherwise; arrays of unequal
+    length are infinite where one lacks an entry.
     """
     if a is None or b is None:
         return 0.0 if a is None and b is None else np.inf

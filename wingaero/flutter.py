@@ -32,7 +32,7 @@ from .results import FlutterPoint
 def mac(X, Y):
     """Modal assurance criterion between the columns of X and Y.
 
-    numpy's eigenvectors have unit 2-norm, so for them this is just |X^H Y|^2.
+    numpy's eigenvectors have unit 2-norm, so for them this is just abs(X^H Y)^2.
     """
     nx = np.linalg.norm(X, axis=0)
     ny = np.linalg.norm(Y, axis=0)
@@ -413,7 +413,7 @@ class FlutterSystem:
 
         For each branch, omega is the root of f(omega) = Im p(k(omega)) - omega with
         k = omega b / (V cos Lambda); the plain fixed-point step is accelerated by the
-        secant method and a branch drops out of the batch once |f| <= tol omega. With
+        secant method and a branch drops out of the batch once abs(f) <= tol omega. With
         ``follow`` each step follows the branch's eigenpair from the step before
         (:func:`follow`), and the last step's choice is confirmed on the whole eigenproblem
         (else the whole iteration is redone on whole eigenproblems).

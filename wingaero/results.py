@@ -104,8 +104,8 @@ class ErrorEstimate:
 
     Each is the relative change of the result between two discretizations ``STEP`` terms
     apart (:mod:`wingaero.convergence`): 0 where both agree that a result does not exist,
-    inf where only one finds it. ``natural_frequencies`` is an array, one per mode; the
-    branch label ``flutter_mode`` is 0 when both agree and inf otherwise.
+    infinite where only one finds it. ``natural_frequencies`` is an array, one per mode; the
+    branch label ``flutter_mode`` is 0 when both agree and infinite otherwise.
     """
 
     natural_frequencies: Optional[np.ndarray] = None
@@ -131,7 +131,7 @@ class ErrorEstimate:
         return self.largest()
 
     def to_json(self):
-        """``discretization_error`` of ``analyze --json``: JSON key -> error (None where inf)."""
+        """``discretization_error`` of ``analyze --json``: JSON key -> error (None where infinite)."""
         return {ERROR_KEYS[n]: _error_json(e) for n, e in self.present()}
 
 
