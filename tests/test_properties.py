@@ -51,7 +51,7 @@ def test_matrices_symmetric_and_stiffness_positive_definite(wing):
     assert np.allclose(C, C.T, rtol=0, atol=1e-12 * np.abs(C).max())
     assert np.allclose(Ms, Ms.T, rtol=0, atol=1e-12 * np.abs(Ms).max())
     for store in wing.stores:
-        S = store.mass_matrix(wing.sweep_rad, wing.chord)
+        S = store.mass_matrix(wing.sweep, wing.chord)
         assert np.allclose(S, S.T, rtol=0, atol=1e-12 * max(np.abs(S).max(), 1e-300))
     model = GalerkinModel(wing, Discretization(5))
     np.linalg.cholesky(model.K)

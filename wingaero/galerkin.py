@@ -326,7 +326,7 @@ class GalerkinModel:
         self.M = self.integral(wing.section.mass(c))
         for store in wing.stores:
             Ns = self.state_matrix([store.position])[0]
-            self.M += Ns.T @ store.mass_matrix(wing.sweep_rad, c) @ Ns
+            self.M += Ns.T @ store.mass_matrix(wing.sweep, c) @ Ns
         self.K = (self.K + self.K.T) / 2
         self.M = (self.M + self.M.T) / 2
 

@@ -43,7 +43,7 @@ def weight_load(model, gravity=STANDARD_GRAVITY):
                         + mass[IDX["h"], IDX["theta"]] * model.N[:, IDX["theta"]])
     for store in wing.stores:
         Ns = model.state_matrix([store.position])[0]
-        f += Ns.T @ store.weight(wing.sweep_rad, wing.chord, gravity)
+        f += Ns.T @ store.weight(wing.sweep, wing.chord, gravity)
     return f
 
 

@@ -61,7 +61,8 @@ class Store:
         Parameters
         ----------
         sweep : float
-            Λ [rad], positive swept back.
+            Λ [deg], positive swept back (degrees, as everywhere in the model; radians only inside
+            a computation).
         chord : float
             c [m].
 
@@ -71,19 +72,19 @@ class Store:
             w = heave · u [m per unit state] and p = pitch · u [rad per unit state].
         """
         pitch = np.zeros(len(STATE))
-        pitch[IDX["theta"]] = np.cos(sweep)
-        pitch[IDX["f2"]] = np.sin(sweep)
+        pitch[IDX["theta"]] = np.cos(np.radians(sweep))
+        pitch[IDX["f2"]] = np.sin(np.radians(sweep))
         heave = -self.cg_offset * chord * pitch
         heave[IDX["h"]] += 1.0
         return heave, pitch
 
     def mass_matrix(self, sweep, chord):
-        """T_s = 1/2 m (wdot^2 + K_p^2 pdot^2) as a matrix on ``u``."""
+        """T_s = 1/2 m (wdot^2 + K_p^2 pdot^2) as a matrix on ``u``; ``sweep`` Λ [deg], ``chord`` c [m]."""
         w, p = self.kinematics(sweep, chord)
         return self.mass * (np.outer(w, w) + self.radius_of_gyration**2 * np.outer(p, p))
 
     def weight(self, sweep, chord, gravity=STANDARD_GRAVITY):
-        """Generalized force of the store weight on ``u``: -dV/du with V = m g w."""
+        """Generalized force of the store weight on ``u``: -dV/du with V = m g w; ``sweep`` Λ [deg], ``chord`` c [m]."""
         w, _ = self.kinematics(sweep, chord)
         return -self.mass * gravity * w
 
