@@ -72,7 +72,7 @@ def _plot(case, res, path):
     if vg is None:
         print("wingaero: --plot: no V-g diagram in vacuum (flow.density = 0)", file=sys.stderr)
         return
-    case_figure(vg, shapes, res.to_json()).savefig(path, dpi=120)
+    case_figure(vg, shapes, res.wing).savefig(path, dpi=120)
     print(f"picture written to {path}", file=sys.stderr)
 
 

@@ -230,8 +230,8 @@ def case_figure(vg, shapes, result):
         From :meth:`~wingaero.flutter.FlutterSystem.vg_dataset`.
     shapes : xarray.Dataset
         From :func:`~wingaero.vibration.vibration_dataset`.
-    result : dict
-        From :func:`wingaero.cases.analyze` (its JSON keys).
+    result : wingaero.analysis.WingAnalysis
+        The case's own wing, ``analyze(case).wing``.
 
     Returns
     -------
@@ -240,7 +240,7 @@ def case_figure(vg, shapes, result):
     """
     fig, axes = plt.subplots(3, 1, figsize=(7, 9.5))
     ax_g, ax_f, ax_m = axes
-    labels = result.get("mode_labels", [])
+    labels = result.mode_labels
 
     def named(mode):
         return f" ({labels[mode - 1]})" if mode <= len(labels) else ""
@@ -248,14 +248,14 @@ def case_figure(vg, shapes, result):
         ax_g.plot(vg.speed, vg.damping.sel(mode=mode), color=f"C{i}", label=f"branch {mode}{named(mode)}")
         ax_f.plot(vg.speed, vg.frequency.sel(mode=mode), color=f"C{i}", label=f"branch {mode}{named(mode)}")
     ax_g.axhline(0.0, color="k", lw=0.8)
-    v = result["flutter_speed_m_s"]
+    point = result.flutter
+    v = point.speed
     if v is not None:
-        for ax, y in ((ax_g, 0.0), (ax_f, result["flutter_frequency_hz"])):
+        for ax, y in ((ax_g, 0.0), (ax_f, point.frequency)):
             ax.axvline(v, color="k", ls=":", lw=0.8)
-            ax.plot([v], [y], "k*", ms=11, label=f"flutter: {v:.4g} m/s, branch {result['flutter_mode']}"
-                    + named(result["flutter_mode"]))
-    limit = result["flutter_search_limit_m_s"]
-    title = result["title"] + ("" if v is not None else f": no flutter below {limit:g} m/s")
+            ax.plot([v], [y], "k*", ms=11, label=f"flutter: {v:.4g} m/s, branch {point.mode}"
+                    + named(point.mode))
+    title = result.case.title + ("" if v is not None else f": no flutter below {point.max_speed:g} m/s")
     _finish(ax_g, "", "damping g = 2 Re(p) / Im(p)", title)
     _finish(ax_f, "free-stream speed V [m/s]", "frequency [Hz]")
     b = float(shapes.attrs.get("semichord", 1.0))
