@@ -7,6 +7,10 @@ import os
 import platform
 import time
 
+if __name__ == "__main__":  # one BLAS thread, as the command line runs (the issue's eig-ratio method)
+    for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_variable, "1")
+
 import numpy as np
 
 from wingaero.flutter import FlutterSystem
@@ -104,6 +108,47 @@ def sweeps():
                   f"{int(ds.has_flutter.sum())} flutter, largest error {float(ds.discretization_error.max()):.1e}")
 
 
+def eig_reference(repeat=7, number=200):
+    """The best time of one numpy.linalg.eig of a random complex 16 x 16 matrix [s]: the unit of the point costs."""
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((16, 16)) + 1j * rng.standard_normal((16, 16))
+    return best(lambda: np.linalg.eig(A), repeat, number)
+
+
+def _plate_with_tip_store():
+    from wingaero.cases import read_case_data
+    data = read_case_data("graphite-epoxy-plate")
+    data["stores"] = [{"position": 1.0, "mass_ratio": 0.1, "cg_offset": -0.4, "radius_of_gyration": 0.25}]
+    return data
+
+
+def points(rounds=3):
+    """The issue's two costs in complex 16 x 16 eigen-solves timed in the same run (one process, one BLAS thread):
+    a certified ``analyze`` point of the plate wing with a 10 % tip store (the median over 9 ply angles of each
+    angle's best time) and a point of a 37-angle ply sweep (``wingaero sweep --jobs 1``, in process). Each is
+    measured ``rounds`` times, interleaved with the eig reference, and the best round kept (the machine is shared)."""
+    import statistics
+    from wingaero.analysis import analyze
+    from wingaero.cases import assign, parse_case
+    from wingaero.engine import open_engine
+    from wingaero.sweep import parse_vary, sweep
+    data = _plate_with_tip_store()
+    cases = [parse_case(assign(data, "section.plies.0.angle", float(a))) for a in np.linspace(-80, 80, 9)]
+    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
+    eig, point, swept = np.inf, np.inf, np.inf
+    for _ in range(rounds):
+        eig = min(eig, eig_reference())
+        point = min(point, statistics.median(best(lambda: analyze(c), 3) for c in cases))
+        with open_engine(1, None) as engine:
+            t = time.perf_counter()
+            ds = sweep(data, ply, engine)
+            swept = min(swept, (time.perf_counter() - t) / ds.flutter_speed.size)
+    print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us")
+    print(f"certified analyze point, plate + 10 % tip store, median of 9 ply angles: {1e3 * point:.2f} ms = "
+          f"{point / eig:.0f} eigen-solves")
+    print(f"point of a 37-angle ply sweep, 1 process: {1e3 * swept:.2f} ms = {swept / eig:.0f} eigen-solves")
+
+
 if __name__ == "__main__":
     import sys
-    sweeps() if sys.argv[1:] == ["sweep"] else main()
+    {"sweep": sweeps, "points": points}.get(sys.argv[1] if sys.argv[1:] else "", main)()
