@@ -11,6 +11,7 @@ import numpy as np
 from scipy.special import hankel2
 
 from .checks import require_choice, require_positive, require_range
+from .section import IDX
 
 LOADS = ("L", "M")
 MOTIONS = ("h", "h1", "theta", "theta1")
@@ -24,9 +25,10 @@ def theodorsen(k, kind="exact"):
     """
     require_choice("flow.theodorsen", kind, ("exact", "rational"))
     k = np.asarray(k, dtype=float)
-    if np.any(k < 0) or not np.all(np.isfinite(k)):
+    positive = k > 0
+    if not (positive | (k == 0)).all() or np.isinf(k).any():  # NaN is neither positive nor zero
         raise ValueError("reduced frequency k: must be finite and >= 0")
-    kk = np.where(k > 0, k, 1.0)
+    kk = np.where(positive, k, 1.0)
     if kind == "exact":
         H1, H0 = hankel2(1, kk), hankel2(0, kk)
         C = H1 / (H1 + 1j * H0)
@@ -36,7 +38,7 @@ def theodorsen(k, kind="exact"):
         G = -((0.001995 + 0.327214 * kk + 0.122397 * kk**2 + 0.000146 * kk**3)
               / (0.089318 + 0.934530 * kk + 2.481481 * kk**2 + kk**3))
         C = F + 1j * G
-    return np.where(k > 0, C, 1.0 + 0j)
+    return np.where(positive, C, 1.0 + 0j)
 
 
 @dataclass(frozen=True)
@@ -106,6 +108,47 @@ def section_geometry(wing, flow):
     return 2 * x_ea - 1, 2 * (x_ea - x_ac), 2 * (x_ac + 0.5 - x_ea)
 
 
+#: the functions of k that the strip coefficients are linear combinations of (:func:`strip_coefficient_terms`)
+K_TERMS = ("1", "1/k", "1/k^2", "C/k", "C/k^2")
+
+
+def strip_coefficient_terms(a, e, d, sweep, apparent_mass="downwash"):
+    """The strip coefficients of :func:`strip_coefficients` as combinations of the :data:`K_TERMS`, shape (5, 2, 4).
+
+    Every coefficient is N0 + N1 / k + N2 / k^2 (noncirculatory) or C(k) (Q1 / k + Q2 / k^2)
+    (circulatory, C Theodorsen's function): entries 0-2 are N0, N1, N2 and 3-4 are Q1, Q2,
+    [load (L, M), motion (h, h', theta, theta')] as in :func:`strip_coefficients`. A model's
+    load matrices are then five fixed matrices whose weights are the only thing that
+    changes with k.
+    """
+    t = np.tan(sweep)
+    out = np.zeros((5, 2, 4), dtype=complex)
+    N0, N1, N2, Q1, Q2 = out
+    N0[0, 0], N0[0, 2], N0[1, 0], N0[1, 2] = 1.0, a, a, 1 / 8 + a**2
+    N1[0, 1], N1[0, 2], N1[0, 3] = -1j * t, 1j, -1j * a * t
+    N1[1, 1], N1[1, 2], N1[1, 3] = -1j * a * t, -1j * (0.5 - a), -1j * (1 / 8 + a**2) * t
+    N2[1, 3] = -0.5 * t
+    if apparent_mass == "substitution":  # theta_dot -> theta_dot + V sin(Lambda) theta' everywhere
+        N2[0, 3] += t
+        N2[1, 3] += a * t
+    Q1[0, 0], Q1[0, 2] = -2j, 2j * d
+    Q2[0, 1], Q2[0, 2], Q2[0, 3] = -2 * t, 2.0, 2 * d * t
+    Q1[1], Q2[1] = e * Q1[0], e * Q2[0]
+    return out
+
+
+def k_terms(k, C):
+    """The values of the :data:`K_TERMS` at reduced frequencies ``k`` with Theodorsen's ``C`` there: k.shape + (5,)."""
+    inv = 1 / np.asarray(k, dtype=float)
+    out = np.empty(inv.shape + (5,), dtype=complex)
+    out[..., 0] = 1.0
+    out[..., 1] = inv
+    out[..., 2] = inv * inv
+    out[..., 3] = C * inv
+    out[..., 4] = C * (inv * inv)
+    return out
+
+
 def strip_coefficients(k, a, e, d, sweep, C, apparent_mass="downwash"):
     """Coefficients of the unsteady lift and moment of a swept strip (book, Eq. strip-loads).
 
@@ -119,28 +162,12 @@ def strip_coefficients(k, a, e, d, sweep, C, apparent_mass="downwash"):
     collocation point, in semichords; with the quarter-chord AC (e = a + 1/2, d = 1/2 - a)
     these are Theodorsen's coefficients, and for sweep they agree with Barmby,
     Cunningham & Garrick (NACA Rep. 1014) as coded by Yates (book, "Derivation").
+    Evaluated as the combination of :func:`strip_coefficient_terms` at k.
     """
-    k = np.asarray(k, dtype=float)
-    C = np.asarray(C)
-    t = np.tan(sweep)
-    nc = np.empty(k.shape + (2, 4), dtype=complex)
-    nc[..., 0, 0] = 1.0
-    nc[..., 0, 1] = -1j * t / k
-    nc[..., 0, 2] = a + 1j / k
-    nc[..., 0, 3] = -1j * a * t / k
-    nc[..., 1, 0] = a
-    nc[..., 1, 1] = -1j * a * t / k
-    nc[..., 1, 2] = 1 / 8 + a**2 - 1j * (0.5 - a) / k
-    nc[..., 1, 3] = -1j * (1 / 8 + a**2) * t / k - 0.5 * t / k**2
-    if apparent_mass == "substitution":  # theta_dot -> theta_dot + V sin(Lambda) theta' everywhere
-        nc[..., 0, 3] += t / k**2
-        nc[..., 1, 3] += a * t / k**2
-    circ = np.empty_like(nc)
-    circ[..., 0, 0] = -2j * C / k
-    circ[..., 0, 1] = -2 * C * t / k**2
-    circ[..., 0, 2] = 2 * C / k**2 + 2j * d * C / k
-    circ[..., 0, 3] = 2 * d * C * t / k**2
-    circ[..., 1, :] = e * circ[..., 0, :]
+    terms = strip_coefficient_terms(a, e, d, sweep, apparent_mass)
+    w = k_terms(k, np.asarray(C))
+    nc = np.tensordot(w[..., :3], terms[:3], axes=1)
+    circ = np.tensordot(w[..., 3:], terms[3:], axes=1)
     return nc, circ
 
 
@@ -165,13 +192,30 @@ class StripTheory:
         self.size = T.shape[1]
         # (noncirculatory, circulatory) x (load, motion) shape matrices, kept as one (16, n * n) array so that
         # A(k) is one matrix product
-        G = np.empty((2, 2, 4, self.size, self.size))
-        for i, row in enumerate(("h", "theta")):  # delta W = L delta h + M delta theta
-            for j, col in enumerate(MOTIONS):
-                scale = np.pi * flow.density * b ** powers[i, j]
-                G[0, i, j] = scale * T.T @ model.pair(row, col) @ T
-                G[1, i, j] = scale * T.T @ model.pair(row, col, lambda eta: slope(eta) / (2 * np.pi)) @ T
-        self._G = G.reshape(16, -1).astype(complex)
+        # the state entries at the quadrature points on the coordinates a (q = T a): every shape matrix
+        # l int N_row^T w N_col d eta is then a product of two (points, n) arrays
+        rows = np.concatenate([model.N[:, IDX[r]] @ T for r in ("h", "theta")], axis=1)  # delta W = L dh + M dtheta
+        cols = np.concatenate([model.N[:, IDX[c]] @ T for c in MOTIONS], axis=1)
+        w = model.weights * wing.semispan
+        scale = np.pi * flow.density * b ** powers[:, :, None, None]
+        n = self.size
+        G = np.stack([scale * ((rows.T * weight) @ cols).reshape(2, n, 4, n).transpose(0, 2, 1, 3)
+                      for weight in (w, w * slope(model.eta) / (2 * np.pi))])
+        a, e, d = self.geometry
+        terms = strip_coefficient_terms(a, e, d, wing.sweep_rad, flow.swept_apparent_mass)
+        # A(k) = sum over the K_TERMS of their value at k times a fixed matrix: nc terms on G[0], circ on G[1]
+        self._H = np.concatenate([terms[:3].reshape(3, 8) @ G[0].reshape(8, -1),
+                                  terms[3:].reshape(2, 8) @ G[1].reshape(8, -1)])
+
+    @property
+    def term_matrices(self):
+        """The five fixed matrices (5, n, n) [kg] whose combination with the :data:`K_TERMS` at k is A(k)."""
+        return self._H.reshape(5, self.size, self.size)
+
+    def k_weights(self, k):
+        """The :data:`K_TERMS` at ``k`` (Theodorsen's function of the flow), k.shape + (5,)."""
+        k = np.asarray(k, dtype=float)
+        return k_terms(k, theodorsen(k, self.flow.theodorsen))
 
     def coefficients(self, k):
         C = theodorsen(k, self.flow.theodorsen)
@@ -179,7 +223,6 @@ class StripTheory:
         return strip_coefficients(k, a, e, d, self.wing.sweep_rad, C, self.flow.swept_apparent_mass)
 
     def matrix(self, k):
-        """A(k), stacked over the shape of ``k`` [kg]."""
-        nc, circ = self.coefficients(k)
-        coefficients = np.concatenate([nc, circ], axis=-2).reshape(nc.shape[:-2] + (16,))
-        return (coefficients @ self._G).reshape(nc.shape[:-2] + (self.size, self.size))
+        """A(k), stacked over the shape of ``k`` [kg]: the :data:`K_TERMS` at k times the model's five matrices."""
+        k = np.asarray(k, dtype=float)
+        return (self.k_weights(k) @ self._H).reshape(k.shape + (self.size, self.size))

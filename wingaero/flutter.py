@@ -172,23 +172,26 @@ class FlutterSystem:
     def __init__(self, wing, flow=Flow(), discretization=Discretization(), modes=6):
         self.wing, self.flow = wing, flow
         self.model = GalerkinModel(wing, discretization)
-        T = self.model.reduction()
-        self.T = T
-        self.K = T.T @ self.model.K @ T
-        self.M = T.T @ self.model.M @ T
-        self.aero = StripTheory(self.model, flow, T)
-        w2, vac = self.model.vacuum_modes(T)
+        self.T = self.model.reduction()
+        self.K, self.M = self.model.reduced_matrices()
+        self.aero = StripTheory(self.model, flow, self.T)
+        w2, vac = self.model.vacuum_modes()
         self.omega_vacuum = np.sqrt(w2)
         self.vacuum_shapes = vac
         self.n_modes = min(modes, w2.size)
         self._Kinv = np.linalg.inv(self.K)
+        # K^-1 (M + A(k)) is K^-1 M plus the five K^-1 A_i weighted by the strip theory's functions of k
+        self._Kinv_M = self._Kinv @ self.M
+        self._Kinv_A = (self._Kinv @ self.aero.term_matrices).reshape(5, -1)
         self.b = wing.semichord
         self.cos = np.cos(wing.sweep_rad)
 
     # --- k-method -------------------------------------------------------------
     def k_matrix(self, k):
         """K^-1 (M + A(k)), stacked over the shape of ``k``."""
-        return self._Kinv @ (self.M + self.aero.matrix(np.asarray(k, float)))
+        k = np.asarray(k, float)
+        n = self.K.shape[0]
+        return self._Kinv_M + (self.aero.k_weights(k) @ self._Kinv_A).reshape(k.shape + (n, n))
 
     def k_eigen(self, k):
         """Eigenvalues mu (..., n) and vectors (..., n, n) of K^-1 (M + A(k))."""

@@ -221,6 +221,40 @@ def field_bases(wing, discretization):
     return {f: _elementwise(tuple(breaks), r, cont[f], n) for f, r in root_orders(wing).items()}
 
 
+def _state_matrix(bases, semispan, transverse_shear, eta):
+    """:meth:`GalerkinModel.state_matrix` of the fields' ``bases`` ((field, FieldBasis) pairs, in block order)."""
+    eta = np.atleast_1d(np.asarray(eta, dtype=float))
+    sizes = [b.size for _, b in bases]
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    N = np.zeros((eta.size, len(STATE), int(offsets[-1])))
+    for (field, basis), start, stop in zip(bases, offsets[:-1], offsets[1:]):
+        for order, row in enumerate(DERIVATIVES[field]):
+            N[:, IDX[row], start:stop] = basis.values(eta, order) / semispan**order
+    if not transverse_shear:
+        # Kirchhoff constraint, exact: f2 = -h', g2 = theta' (gamma13 = gamma23 = 0)
+        N[:, IDX["f2"]] = -N[:, IDX["h1"]]
+        N[:, IDX["f21"]] = -N[:, IDX["h2"]]
+        N[:, IDX["g2"]] = N[:, IDX["theta1"]]
+        N[:, IDX["g21"]] = N[:, IDX["theta2"]]
+    return N
+
+
+@functools.lru_cache(maxsize=64)
+def _quadrature(bases, semispan, transverse_shear):
+    """Gauss points eta and weights on each element, exact for the products of two trial functions, and the state
+    matrix N there (read-only): the parameter-free part of every model with these bases, semispan and kinematics,
+    which a sweep over stiffness, mass or flow shares. Keyed by the (cached, immutable) bases themselves."""
+    breaks = bases[0][1].breaks
+    x, w = leg.leggauss(max(b.degree for _, b in bases) + 3)
+    h = np.diff(breaks)
+    eta = (breaks[:-1, None] + h[:, None] * (x + 1) / 2).ravel()
+    weights = (h[:, None] * w / 2).ravel()
+    N = _state_matrix(bases, semispan, transverse_shear, eta)
+    for a in (eta, weights, N):
+        a.flags.writeable = False
+    return eta, weights, N
+
+
 #: above this Gram condition results lose digits (warning); above REFUSE, they are noise.
 WARN_CONDITION, REFUSE_CONDITION = 1e11, 1e14
 
@@ -276,12 +310,8 @@ class GalerkinModel:
         sizes = [self.bases[f].size for f in self.fields]
         self._offsets = np.concatenate([[0], np.cumsum(sizes)])
         self.ndof = int(self._offsets[-1])
-        # Gauss points on each element, exact for the products of two trial functions
-        x, w = leg.leggauss(max(b.degree for b in self.bases.values()) + 3)
-        h = np.diff(self.breaks)
-        self.eta = (self.breaks[:-1, None] + h[:, None] * (x + 1) / 2).ravel()
-        self.weights = (h[:, None] * w / 2).ravel()
-        self.N = self.state_matrix(self.eta)
+        self.eta, self.weights, self.N = _quadrature(tuple(self.bases.items()), wing.semispan,
+                                                     wing.section.transverse_shear)
         c = wing.chord
         E, C = wing.section.strains(c)
         self.K = self.integral(E.T @ C @ E)
@@ -302,20 +332,7 @@ class GalerkinModel:
         At an element break the element on the outboard side is used; every quantity a
         store or a load needs there (h, theta, f2) is continuous.
         """
-        eta = np.atleast_1d(np.asarray(eta, dtype=float))
-        l = self.wing.semispan
-        N = np.zeros((eta.size, len(STATE), self.ndof))
-        for field, basis in self.bases.items():
-            cols = self.block(field)
-            for order, row in enumerate(DERIVATIVES[field]):
-                N[:, IDX[row], cols] = basis.values(eta, order) / l**order
-        if not self.wing.section.transverse_shear:
-            # Kirchhoff constraint, exact: f2 = -h', g2 = theta' (gamma13 = gamma23 = 0)
-            N[:, IDX["f2"]] = -N[:, IDX["h1"]]
-            N[:, IDX["f21"]] = -N[:, IDX["h2"]]
-            N[:, IDX["g2"]] = N[:, IDX["theta1"]]
-            N[:, IDX["g21"]] = N[:, IDX["theta2"]]
-        return N
+        return _state_matrix(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear, eta)
 
     def integral(self, local, weight=None):
         """l * int_0^1 N^T local N d eta by Gauss quadrature; ``weight(eta)`` optional."""
@@ -335,7 +352,7 @@ class GalerkinModel:
     def fields_at(self, q, eta):
         """h, theta, f2, g2 along the span for coefficient vector(s) ``q`` (last axis ndof)."""
         N = self.state_matrix(eta)
-        u = np.einsum("pia,...a->...pi", N, q)
+        u = np.moveaxis(np.tensordot(N, q, axes=([2], [-1])), (0, 1), (-2, -1))  # (..., point, state)
         return {name: u[..., IDX[name]] for name in ("h", "theta", "f2", "g2")}
 
     def _check_conditioning(self):
@@ -348,8 +365,18 @@ class GalerkinModel:
             raise ValueError(f"solution.terms: the {kind} basis is numerically singular at {n} terms "
                              f"(Gram condition number {self.basis_condition:.1e} > {REFUSE_CONDITION:.0e}); {fix}")
 
-    def vacuum_modes(self, T):
-        """omega^2 (ascending) and shapes of T^T K T a = omega^2 T^T M T a, guarded against round-off.
+    def reduced_matrices(self):
+        """T^T K T and T^T M T on the condensed coordinates of :meth:`reduction`, computed once a model (read-only)."""
+        if not hasattr(self, "_reduced"):
+            T = self.reduction()
+            self._reduced = T.T @ self.K @ T, T.T @ self.M @ T
+            for a in self._reduced:
+                a.flags.writeable = False
+        return self._reduced
+
+    def vacuum_modes(self):
+        """omega^2 (ascending) and shapes a of T^T K T a = omega^2 T^T M T a (T: :meth:`reduction`), guarded
+        against round-off.
 
         Solved as T^T M T a = mu T^T K T a (mu = 1/omega^2), which stays well posed when
         a store's inertia makes the mass matrix nearly singular; modes with mu at
@@ -361,7 +388,8 @@ class GalerkinModel:
         message = (f"solution.terms: the Galerkin matrices are numerically singular at "
                    f"{self.discretization.terms} terms; {fix}")
         try:
-            mu, a = scipy.linalg.eigh(T.T @ self.M @ T, T.T @ self.K @ T)
+            K, M = self.reduced_matrices()
+            mu, a = scipy.linalg.eigh(M, K)
         except np.linalg.LinAlgError:
             raise ValueError(message) from None
         keep = mu > 1e-13 * mu.max()
@@ -371,6 +399,13 @@ class GalerkinModel:
         return 1.0 / mu[keep][order], a[:, keep][:, order]
 
     def reduction(self):
+        """Exact condensation of the massless coordinates (:meth:`_reduction`), computed once a model (read-only)."""
+        if not hasattr(self, "_T"):
+            self._T = self._reduction()
+            self._T.flags.writeable = False
+        return self._T
+
+    def _reduction(self):
         """Exact condensation of the massless coordinates.
 
         f2 and g2 carry no inertia (Eq. 3 with in-plane inertia discarded), except

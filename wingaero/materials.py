@@ -7,6 +7,7 @@ running chordwise, ``phi = 90 deg`` fibres running along the span (book,
 chapter "Derivation", section "Laminate").
 """
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -118,8 +119,15 @@ def laminate_stiffness(plies):
 
     Returns a dict with A, B, D (3x3, Voigt 1, 2, 6) [N/m, N, N m], the transverse
     shear stiffness A44 [N/m], the mass per unit area rho0 [kg/m^2] and the
-    rotary term rho2 = int rho x3^2 dx3 [kg].
+    rotary term rho2 = int rho x3^2 dx3 [kg]; the arrays are read-only (computed once a stack).
     """
+    return dict(_laminate(tuple(plies)))
+
+
+@functools.lru_cache(maxsize=256)
+def _laminate(plies):
+    """:func:`laminate_stiffness` of a tuple of plies, cached: a section asks for it for its stiffness and its mass
+    at every discretization."""
     if len(plies) == 0:
         raise ValueError("section.plies: at least one ply is required")
     t = np.array([p.thickness for p in plies])
@@ -137,5 +145,7 @@ def laminate_stiffness(plies):
         A44 += transverse_shear_stiffness(ply.material, phi) * (z1 - z0)
         rho0 += ply.material.density * (z1 - z0)
         rho2 += ply.material.density * (z1**3 - z0**3) / 3
+    for a in (A, B, D):
+        a.flags.writeable = False
     return {"A": A, "B": B, "D": D, "A44": A44, "rho0": rho0, "rho2": rho2,
             "thickness": t.sum()}

@@ -7,6 +7,7 @@ at the elastic axis), a strain operator ``E`` (strains = E u), a stiffness matri
 ``u`` per unit span.
 """
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -120,8 +121,10 @@ class LaminateSection:
         require_positive("section.shear_correction", self.shear_correction, hi=1.0)
         laminate_stiffness(self.plies)
 
+    @functools.lru_cache(maxsize=256)
     def plate_stiffness(self):
-        """Condensed plate stiffness [[D22, D26], [D26, D66]] and A44 per unit chord.
+        """Condensed plate stiffness [[D22, D26], [D26, D66]] (read-only) and A44 per unit chord, computed once a
+        section.
 
         From the 6x6 ABD matrix (eps11, eps22, gamma12, kappa11, kappa22, kappa12):
         the in-plane shear gamma12^0 is zero by Eq. (3); the axial strain eps22 is
@@ -136,6 +139,7 @@ class LaminateSection:
         Kkc = ABD[np.ix_(keep, condense)]
         Kcc = ABD[np.ix_(condense, condense)]
         D = Kkk - Kkc @ np.linalg.solve(Kcc, Kkc.T)
+        D.flags.writeable = False
         return D, self.shear_correction * lam["A44"], lam
 
     def strains(self, chord):

@@ -55,22 +55,35 @@ def divergence_mode(model, flow):
     positive root exists (no divergence, typical of swept-back wings). Whether a root
     is a result or an artefact of the discretization is decided by refining
     (:mod:`wingaero.convergence`): a root that moves is none.
+
+    Solved on the condensed coordinates q = T a of :meth:`wingaero.galerkin.GalerkinModel.reduction`,
+    T^T A_s T a = mu T^T K T a, which has the same nonzero mu: the steady loads act on h and theta
+    alone, so A_s vanishes on the condensed (massless) directions Z, and there Z^T (A_s - mu K) q = 0
+    with mu != 0 is Z^T K q = 0, the condensation itself. The shape returned is T a, of unit norm.
     """
-    A = static_aero_matrix(model, flow)
-    mu, vec = scipy.linalg.eig(A, model.K)
+    return _divergence(model, flow, shape=True)
+
+
+def divergence_pressure(model, flow):
+    """q_n at divergence [Pa], or None (:func:`divergence_mode`; the eigenvalues alone, without the shapes)."""
+    return _divergence(model, flow, shape=False)[0]
+
+
+def _divergence(model, flow, shape):
+    T = model.reduction()
+    out = scipy.linalg.eig(T.T @ static_aero_matrix(model, flow) @ T, model.reduced_matrices()[0], right=shape)
+    mu, vec = out if shape else (out, None)
     ok = np.isfinite(mu)
-    mu, vec = mu[ok], vec[:, ok]
+    mu = mu[ok]
     scale = np.max(np.abs(mu)) if mu.size else 0.0
     real = np.flatnonzero((np.abs(mu.imag) <= 1e-9 * scale) & (mu.real > 1e-12 * scale))
     if real.size == 0:
         return None, None
     i = real[np.argmax(mu.real[real])]
-    return float(1.0 / mu[i].real), vec[:, i].real
-
-
-def divergence_pressure(model, flow):
-    """q_n at divergence [Pa], or None (:func:`divergence_mode`)."""
-    return divergence_mode(model, flow)[0]
+    if not shape:
+        return float(1.0 / mu[i].real), None
+    q = T @ vec[:, ok][:, i].real
+    return float(1.0 / mu[i].real), q / np.linalg.norm(q)
 
 
 def strain_energy_density(model, q):

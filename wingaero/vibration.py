@@ -8,7 +8,7 @@ from .galerkin import Discretization, GalerkinModel
 def modes(model):
     """Angular frequencies [rad/s] (ascending) and full coefficient vectors (columns)."""
     T = model.reduction()
-    w2, a = model.vacuum_modes(T)
+    w2, a = model.vacuum_modes()
     return np.sqrt(w2), T @ a
 
 
