@@ -7,6 +7,7 @@ running chordwise, ``phi = 90 deg`` fibres running along the span (book,
 chapter "Derivation", section "Laminate").
 """
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -193,7 +194,8 @@ def laminate_stiffness(plies):
         ``A``, ``B``, ``D``: the 3 × 3 extensional [N/m], coupling [N] and bending [N m]
         stiffness matrices in Voigt order (1, 2, 6); ``A44``: the transverse shear stiffness
         [N/m]; ``rho0``: the mass per unit area [kg/m²]; ``rho2``: the rotary inertia
-        ∫ ρ x3² dx3 [kg]; ``thickness``: the total thickness [m].
+        ∫ ρ x3² dx3 [kg]; ``thickness``: the total thickness [m]. The arrays are read-only (computed
+        once a stack).
 
     Raises
     ------
@@ -204,6 +206,13 @@ def laminate_stiffness(plies):
     ----------
     Jones (1999), Mechanics of Composite Materials, chapter 4 (classical lamination theory).
     """
+    return dict(_laminate(tuple(plies)))
+
+
+@functools.lru_cache(maxsize=256)
+def _laminate(plies):
+    """:func:`laminate_stiffness` of a tuple of plies, cached: a section asks for it for its stiffness and its mass
+    at every discretization."""
     if len(plies) == 0:
         raise ValueError("section.plies: at least one ply is required")
     t = np.array([p.thickness for p in plies])
@@ -221,5 +230,7 @@ def laminate_stiffness(plies):
         A44 += transverse_shear_stiffness(ply.material, phi) * (z1 - z0)
         rho0 += ply.material.density * (z1 - z0)
         rho2 += ply.material.density * (z1**3 - z0**3) / 3
+    for a in (A, B, D):
+        a.flags.writeable = False
     return {"A": A, "B": B, "D": D, "A44": A44, "rho0": rho0, "rho2": rho2,
             "thickness": t.sum()}

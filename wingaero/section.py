@@ -7,6 +7,7 @@ at the elastic axis), a strain operator ``E`` (strains = E u), a stiffness matri
 ``u`` per unit span.
 """
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -152,8 +153,9 @@ class LaminateSection:
         require_positive("section.shear_correction", self.shear_correction, hi=1.0)
         laminate_stiffness(self.plies)
 
+    @functools.lru_cache(maxsize=256)
     def plate_stiffness(self):
-        """Condensed plate stiffness per unit chord.
+        """Condensed plate stiffness per unit chord (read-only; computed once a section).
 
         From the 6 × 6 ABD matrix (ε₁₁, ε₂₂, γ₁₂, κ₁₁, κ₂₂, κ₁₂): the in-plane shear γ₁₂⁰ is
         zero by the paper's Eq. (3); the axial strain ε₂₂ is condensed out with N₂₂ = 0 (u2
@@ -177,6 +179,7 @@ class LaminateSection:
         Kkc = ABD[np.ix_(keep, condense)]
         Kcc = ABD[np.ix_(condense, condense)]
         D = Kkk - Kkc @ np.linalg.solve(Kcc, Kkc.T)
+        D.flags.writeable = False
         return D, self.shear_correction * lam["A44"], lam
 
     def strains(self, chord):

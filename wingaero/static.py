@@ -74,21 +74,17 @@ def divergence_mode(model, flow):
     ----------
     Gern and Librescu (2000), Eqs. (12)–(14); Diederich and Budiansky (1948) for the
     divergence of swept wings.
+
+    Solved on the condensed coordinates q = T a of :meth:`wingaero.galerkin.GalerkinModel.reduction`,
+    Tᵀ A_s T a = μ Tᵀ K T a, which has the same nonzero μ: the steady loads act on h and θ alone,
+    so A_s vanishes on the condensed (massless) directions Z, and there Zᵀ (A_s − μ K) q = 0 with
+    μ ≠ 0 is Zᵀ K q = 0, the condensation itself. The shape returned is T a, of unit norm.
     """
-    A = static_aero_matrix(model, flow)
-    mu, vec = scipy.linalg.eig(A, model.K)
-    ok = np.isfinite(mu)
-    mu, vec = mu[ok], vec[:, ok]
-    scale = np.max(np.abs(mu)) if mu.size else 0.0
-    real = np.flatnonzero((np.abs(mu.imag) <= 1e-9 * scale) & (mu.real > 1e-12 * scale))
-    if real.size == 0:
-        return None, None
-    i = real[np.argmax(mu.real[real])]
-    return float(1.0 / mu[i].real), vec[:, i].real
+    return _divergence(model, flow, shape=True)
 
 
 def divergence_pressure(model, flow):
-    """The normal dynamic pressure at divergence.
+    """The normal dynamic pressure at divergence (the eigenvalues of :func:`divergence_mode` alone).
 
     Parameters
     ----------
@@ -102,7 +98,24 @@ def divergence_pressure(model, flow):
     float or None
         q_n [Pa] of :func:`divergence_mode`, None when the wing does not diverge.
     """
-    return divergence_mode(model, flow)[0]
+    return _divergence(model, flow, shape=False)[0]
+
+
+def _divergence(model, flow, shape):
+    T = model.reduction()
+    out = scipy.linalg.eig(T.T @ static_aero_matrix(model, flow) @ T, model.reduced_matrices()[0], right=shape)
+    mu, vec = out if shape else (out, None)
+    ok = np.isfinite(mu)
+    mu = mu[ok]
+    scale = np.max(np.abs(mu)) if mu.size else 0.0
+    real = np.flatnonzero((np.abs(mu.imag) <= 1e-9 * scale) & (mu.real > 1e-12 * scale))
+    if real.size == 0:
+        return None, None
+    i = real[np.argmax(mu.real[real])]
+    if not shape:
+        return float(1.0 / mu[i].real), None
+    q = T @ vec[:, ok][:, i].real
+    return float(1.0 / mu[i].real), q / np.linalg.norm(q)
 
 
 def strain_energy_density(model, q):

@@ -27,7 +27,7 @@ def modes(model):
         :meth:`~wingaero.galerkin.GalerkinModel.vacuum_modes`).
     """
     T = model.reduction()
-    w2, a = model.vacuum_modes(T)
+    w2, a = model.vacuum_modes()
     return np.sqrt(w2), T @ a
 
 
