@@ -19,7 +19,7 @@ from numpy.polynomial import legendre as leg
 from wingaero.aerodynamics import MOTIONS, Flow, section_geometry, theodorsen
 from wingaero.cases import assign, load_case, parse_case, read_case_data
 from wingaero.flutter import FlutterSystem
-from wingaero.galerkin import DERIVATIVES, Discretization, GalerkinModel
+from wingaero.galerkin import DERIVATIVES, Discretization
 from wingaero.materials import _laminate
 from wingaero.paper import load_paper_case
 from wingaero.section import IDX, STATE
