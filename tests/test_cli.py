@@ -1,8 +1,11 @@
 """The case-file command line: a stable interface (issue: core, 'Case files and command line')."""
 import json
+import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -244,10 +247,44 @@ def test_figure_datasets_mark_the_certified_flutter_point():
 
 @pytest.mark.parametrize("given, expected", [(None, "1"), ("2", "2")])
 def test_command_runs_one_blas_thread_unless_told(given, expected):
+    """main sets it, before numpy is first imported (numpy reads it once); importing the module sets nothing."""
     import os
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     if given:
         env["OPENBLAS_NUM_THREADS"] = given
-    out = subprocess.run([sys.executable, "-c", "import os, wingaero.cli; print(os.environ['OPENBLAS_NUM_THREADS'])"],
-                         capture_output=True, text=True, env=env, check=True)
-    assert out.stdout.strip() == expected
+    code = ("import os, sys, wingaero.cli; assert 'numpy' not in sys.modules, 'numpy imported with the module'; "
+            "before = os.environ.get('OPENBLAS_NUM_THREADS'); wingaero.cli.main(['analyze', '--list']); "
+            "print(before, os.environ['OPENBLAS_NUM_THREADS'])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.splitlines()[-1] == f"{given} {expected}"
+
+
+def _cpu_seconds(pid):
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process's CPU time from /proc")
+@pytest.mark.parametrize("existing", [False, True])
+def test_ctrl_c_during_a_sweep_says_what_was_kept_and_exits_130(tmp_path, existing):
+    """SIGINT once the sweep computes (its CPU time past the 2-2.5 s its imports and checks take, measured): status
+    130, one line on stderr, no traceback, and the output file as it was (absent, or the previous one intact)."""
+    out = tmp_path / "out.nc"
+    if existing:
+        out.write_bytes(b"the previous sweep")
+    proc = subprocess.Popen([sys.executable, "-m", "wingaero", "sweep", "goland", "--vary", "flow.density=0.5:1.2:0.001",
+                             "-o", str(out), "--jobs", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while _cpu_seconds(proc.pid) < 4.0:
+            assert proc.poll() is None and time.monotonic() < deadline, "the sweep ended or never started computing"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert stderr == (f"wingaero: interrupted: {out} left as it was\n" if existing else "wingaero: interrupted: nothing written\n")
+    assert stdout == ""
+    assert (out.read_bytes() == b"the previous sweep") if existing else not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == (["out.nc"] if existing else [])  # no temporary file left

@@ -1,22 +1,14 @@
 """Command line: ``wingaero analyze CASE.toml [--json] [--plot OUT] [--animate OUT]``, ``wingaero sweep``, ``wingaero tailor``, ``wingaero envelope``, ``wingaero claims``, ``wingaero reproduce``.
 
-Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr).
+Exit status 0 on success, 2 on a bad case file or bad arguments (one line on stderr), 130 when
+interrupted (Ctrl-C: one line saying which files were left as they were).
 """
 import argparse
 import json
 import os
+from pathlib import Path
 import sys
 import warnings
-
-# The model's matrices are small (16-60 unknowns), where BLAS threads cost more than they give: the command
-# runs one BLAS thread per process, in the process itself (--jobs 1, analyze) as in its workers, unless the
-# environment says otherwise. Set before numpy is first imported, which reads it once.
-for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_variable, "1")
-
-import numpy as np  # noqa: E402 (after the thread setting)
-
-from .cases import EXAMPLES, CaseError, analyze, load_case, mach_warnings, output_folder
 
 
 class _Parser(argparse.ArgumentParser):
@@ -90,7 +82,49 @@ def _animate(case, res, path):
     return 0
 
 
+def _stamp(path):
+    """What tells a file apart from its next version (a rename gives a new inode), None when there is none."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
+def _files(paths):
+    folders = {p.parent for p in paths}
+    return str(paths[0]) if len(paths) == 1 else (
+        ", ".join(p.name for p in paths) + f" in {folders.pop()}" if len(folders) == 1 else ", ".join(map(str, paths)))
+
+
+def _interrupted(before):
+    """One line: which of the command's files (``before``: path -> its stamp when the command started) are
+    as they were and which it wrote before the interrupt (each file is written whole or not at all)."""
+    written = [p for p, stamp in before.items() if _stamp(p) != stamp]
+    kept = [p for p, stamp in before.items() if p not in written and stamp is not None]
+    said = ([f"{_files(written)} written"] if written else []) + (
+        [f"{_files(kept)} left as {'it was' if len(kept) == 1 else 'they were'}"] if kept else [])
+    return "; ".join(said) or "nothing written"
+
+
 def main(argv=None):
+    # The model's matrices are small (16-60 unknowns), where BLAS threads cost more than they give: the command
+    # runs one BLAS thread per process, in the process itself (--jobs 1, analyze) as in its workers, unless the
+    # environment says otherwise. numpy reads it once, when first imported: below, not when this module is.
+    for variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(variable, "1")
+    before = {}
+    try:
+        return _main(argv, before)
+    except KeyboardInterrupt:
+        print(f"wingaero: interrupted: {_interrupted(before)}", file=sys.stderr)
+        return 130
+
+
+def _main(argv, before):
+    """The command of ``argv``; ``before`` receives the files it may write, with their stamps, before it runs."""
+    import numpy as np
+    from .cases import EXAMPLES, CaseError, analyze, load_case, mach_warnings, output_folder
     parser = _Parser(prog="wingaero", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("analyze", help="frequencies, divergence and flutter of a case file")
@@ -100,6 +134,7 @@ def main(argv=None):
     p.add_argument("--plot", metavar="OUT", help="also draw V-g, V-f and the mode shapes to OUT (.png, .svg or .pdf)")
     p.add_argument("--animate", metavar="OUT", help="also draw the flutter mode over one cycle to OUT "
                                                      "(.gif; .mp4 when ffmpeg is installed)")
+    p.set_defaults(outputs=lambda args: [args.plot, args.animate])
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
     from .envelope import add_parser as add_envelope
@@ -111,6 +146,7 @@ def main(argv=None):
     add_tailor(sub)
     add_envelope(sub)
     args = parser.parse_args(argv)
+    before.update({Path(f): _stamp(f) for f in getattr(args, "outputs", lambda args: [])(args) if f is not None})
     if args.command == "claims":
         from .claims import evaluate, load_datasets
         rows = evaluate(load_datasets())

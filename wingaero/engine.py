@@ -83,8 +83,17 @@ class Engine:
         if self.jobs <= 1 or len(items) < 2:
             return [func(i) for i in tqdm(items, **bar)]
         chunk = max(1, len(items) // (8 * self.jobs))
-        with _single_threaded_blas():
-            return list(tqdm(_pool(self.jobs).map(func, items, chunksize=chunk), **bar))
+        try:
+            with _single_threaded_blas():
+                return list(tqdm(_pool(self.jobs).map(func, items, chunksize=chunk), **bar))
+        except KeyboardInterrupt:
+            # the workers ignore the interrupt, and the pool would finish every queued point before the process
+            # could exit: stop them now (the next map starts a new pool)
+            pool = _POOLS.pop(self.jobs)
+            for process in list(pool._processes.values()):
+                process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
 
 
 @contextmanager

@@ -89,4 +89,4 @@ def add_parser(sub):
     p.add_argument("--plot", type=Path, help="the picture to draw (.png, .svg or .pdf)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, outputs=lambda args: [args.output, args.plot])

@@ -280,4 +280,4 @@ def add_parser(sub):
                    help="add d(flutter speed)/d(key) and d(flutter frequency)/d(key) for every varied key")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, outputs=lambda args: [args.output])

@@ -313,5 +313,5 @@ def add_parser(sub):
     p.add_argument("-o", "--output", type=Path, help="write the evaluated designs (the map) to this netCDF file")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, outputs=lambda args: [args.output])
 
