@@ -3,7 +3,8 @@
 Each chapter listed in _toc.yml is executed in order, in a fresh kernel, with
 WINGAERO_FAST=1 and WINGAERO_DATA pointing to a temporary folder. A failing cell
 fails the test with the cell's traceback. Every dataset produced is then compared with
-the committed full-resolution file in data/ at the coordinates both share.
+the committed full-resolution file in data/ at the coordinates both share, by the regression gate
+of wingaero.datasets (GATE, gated_change: the rule by which a build keeps or rewrites a file).
 """
 import os
 from pathlib import Path
@@ -15,18 +16,10 @@ import yaml
 from myst_nb.core.read import read_myst_markdown_notebook
 
 from wingaero import datasets
-from wingaero.galerkin import WARN_CONDITION
 from wingaero.studies import STUDIES
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Every fast-grid coordinate lies on the full grid and each point is computed the same way
-# (certified, roots converged to 1e-10), so a fast run reproduces the committed values up to
-# round-off and BLAS differences between machines. The gate compares element by element
-# (datasets.largest_change: relative, with a floor at 1e-3 of each variable's scale for values
-# crossing zero); 1e-6 leaves room for round-off and still catches a change of one element by
-# 1e-4 (tests/test_datasets.py).
-TOLERANCE = 1e-6
 REQUIRED_ATTRS = ("Conventions", "title", "source", "history", "references", "parameters")
 
 
@@ -74,24 +67,13 @@ def test_chapter_executes(executed, chapter):
         pytest.fail(f"chapter {chapter} failed:\n{error}", pytrace=False)
 
 
-def within_precision(ds, reference):
-    """``ds`` without the elements past double precision: numerical_checks runs the monomial basis on purpose
-    beyond wingaero's warning level of the Gram matrix's condition number, where values keep fewer digits than
-    the gate asks and differ between BLAS builds (a Gram condition of 1e17 is itself noise). The mask is the
-    reference's, so both sides lose the same elements."""
-    if "basis_condition" not in reference:
-        return ds
-    ok = reference.basis_condition < WARN_CONDITION
-    return ds.map(lambda v: v.where(ok) if set(ok.dims) <= set(v.dims) and np.issubdtype(v.dtype, np.floating) else v)
-
-
 @pytest.mark.parametrize("name", list(STUDIES))
 def test_fast_dataset_matches_committed(executed, fast_data, name):
     new = datasets.read(name, fast_data)
     committed = datasets.read(name, ROOT / "data")
-    worst = datasets.largest_change(*(within_precision(ds, committed) for ds in (new, committed)))
+    worst = datasets.gated_change(new, committed)  # the gate that decides whether the build rewrites a file
     assert worst, f"{name}: no variables in common"
-    bad = {k: v for k, v in worst.items() if not v <= TOLERANCE}
+    bad = {k: v for k, v in worst.items() if not v <= datasets.GATE}
     assert not bad, f"{name}: fast run differs from data/{name}.nc: {bad}"
 
 

@@ -1,3 +1,7 @@
+import os
+import shutil
+import stat
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -32,6 +36,62 @@ def test_interrupted_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
         datasets.write(small(), "t", tmp_path)
     assert (tmp_path / "t.nc").read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["t.nc"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+def test_written_files_honour_the_umask(tmp_path, umask, mode):
+    """A dataset is created as any file of the user's: readable by a group that shares the data folder when the
+    umask lets it (the temporary file it is renamed from is not mkstemp's 0600)."""
+    old = os.umask(umask)
+    try:
+        path = datasets.write(small(), "t", tmp_path)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == mode
+
+
+def _stamp(path):
+    st = path.stat()
+    return path.read_bytes(), st.st_ino, st.st_mtime_ns
+
+
+def test_update_leaves_a_file_that_agrees_within_the_gate_untouched(tmp_path):
+    """Recomputed values within the gate, another commit and date: the file is not even rewritten."""
+    datasets.write(small(), "t", tmp_path)
+    before = _stamp(tmp_path / "t.nc")
+    again = small()
+    again["x"] = again.x * (1 + 1e-9)
+    again.attrs.update(source="wingaero 9.9 (git 0123456789ab)", history="2099-01-01T00:00:00Z created")
+    line = datasets.update(again, "t", tmp_path)
+    assert _stamp(tmp_path / "t.nc") == before and "kept" in line and "1.0e-09" in line
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda ds: ds.assign(x=ds.x * (1 + 1e-4)), "x changed by 1.0e-04"),
+    (lambda ds: ds.assign(x=ds.x.assign_attrs(long_name="another length")), "x.long_name"),
+    (lambda ds: ds.assign_attrs(summary="Another summary."), "summary"),
+    (lambda ds: ds.assign_attrs(parameters='{"a": 2}'), "parameters"),
+    (lambda ds: ds.assign_coords(n=("n", [1, 2, 4], ds.n.attrs)), "n grid"),
+    (lambda ds: ds.assign(label=("n", ["a", "b", "c"], {"units": "1", "long_name": "label"})), "variables"),
+])
+def test_update_rewrites_a_file_that_changed(tmp_path, change, reason):
+    """Values beyond the gate, a text, an attribute, the grid or the variables: rewritten, and the line says why."""
+    datasets.write(small(), "t", tmp_path)
+    new = change(small())
+    line = datasets.update(new, "t", tmp_path)
+    assert "rewritten" in line and reason in line, line
+    assert datasets.difference(datasets.read("t", tmp_path), new)[0] is None
+
+
+def test_a_recomputed_dataset_leaves_its_committed_file_byte_identical(tmp_path):
+    """Goland's V-g diagram (a few seconds at full resolution) recomputed over a copy of the committed file:
+    the values differ from it by round-off (BLAS), the file stays byte for byte what was committed."""
+    from wingaero.engine import Engine
+    from wingaero.reproduce import generate
+    shutil.copy2(datasets.ROOT / "data" / "goland_vg.nc", tmp_path)
+    before = _stamp(tmp_path / "goland_vg.nc")
+    generate("goland_vg", fast=False, engine=Engine(1), directory=tmp_path)
+    assert _stamp(tmp_path / "goland_vg.nc") == before
 
 
 def test_finalize_rejects_a_variable_without_units():
@@ -72,7 +132,7 @@ def _perturbable(var):
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in (datasets.ROOT / "data").glob("*.nc")))
 def test_regression_gate_catches_one_changed_element(name):
-    """Raising one element by 1e-4 (relative) of each committed variable fails the 1e-6 gate of test_book."""
+    """Raising one element by 1e-4 (relative) of each committed variable fails the regression gate (1e-6)."""
     committed = datasets.read(name, datasets.ROOT / "data")
     checked = 0
     for v, var in committed.data_vars.items():
@@ -86,7 +146,7 @@ def test_regression_gate_catches_one_changed_element(name):
         values[index] *= 1 + 1e-4
         changed[v].values = values
         worst = datasets.largest_change(changed, committed)
-        assert worst[v] > 1e-6, f"{name}.{v}: a 1e-4 change of one element went unnoticed"
+        assert worst[v] > datasets.GATE, f"{name}.{v}: a 1e-4 change of one element went unnoticed"
         checked += 1
     assert checked, f"{name}: no variable checked"
 

@@ -3,13 +3,14 @@ from datetime import datetime, timezone
 import json
 import os
 from pathlib import Path
+import secrets
 import subprocess
-import tempfile
 
 import numpy as np
 import xarray as xr
 
 from . import __version__
+from .galerkin import WARN_CONDITION
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = ("Gern, F. H. and Librescu, L., Aeroelastic Tailoring of Composite Wings Exhibiting "
@@ -71,8 +72,10 @@ def write(ds, name, directory=None):
                 if np.issubdtype(ds[v].dtype, np.number)}
     # CF 2.5.1: coordinate variables hold no missing values, so they carry no _FillValue
     encoding.update({c: {"_FillValue": None} for c in ds.coords if np.issubdtype(ds[c].dtype, np.number)})
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".nc.tmp", dir=directory)
-    os.close(fd)
+    # created like any file of the user's (mode 0666 less the umask, so a group sharing the folder can read it),
+    # not 0600 as tempfile.mkstemp would; O_EXCL keeps two writers of one name apart
+    tmp = directory / f".{name}.{secrets.token_hex(6)}.nc.tmp"
+    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
     try:
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
         os.replace(tmp, target)
@@ -117,3 +120,90 @@ def largest_change(new, reference):
             diff = np.where(np.isnan(x) | np.isnan(y), 0.0, np.abs(x - y) / np.where(denominator > 0, denominator, 1.0))
         worst[name] = np.inf if nan_mismatch.any() else float(np.max(diff, initial=0.0))
     return worst
+
+
+# Every fast-grid coordinate lies on the full grid and each point is computed the same way (certified, roots
+# converged to 1e-10), so a recomputed dataset reproduces the committed values up to round-off and BLAS
+# differences between machines (1e-11 measured). The gate compares element by element (largest_change); 1e-6
+# leaves room for round-off and still catches a change of one element by 1e-4 (tests/test_datasets.py).
+#: the regression gate: the largest relative change of any element that still counts as the same value
+GATE = 1e-6
+#: attributes that say which commit computed a file and when: a new commit or date alone is not a new dataset
+PROVENANCE = ("source", "history")
+
+
+def within_precision(ds, reference):
+    """``ds`` without the elements past double precision: numerical_checks runs the monomial basis on purpose
+    beyond wingaero's warning level of the Gram matrix's condition number, where values keep fewer digits than
+    the gate asks and differ between BLAS builds (a Gram condition of 1e17 is itself noise). The mask is the
+    reference's, so both sides lose the same elements."""
+    if "basis_condition" not in reference:
+        return ds
+    ok = reference.basis_condition < WARN_CONDITION
+    return ds.map(lambda v: v.where(ok) if set(ok.dims) <= set(v.dims) and np.issubdtype(v.dtype, np.floating) else v)
+
+
+def gated_change(new, reference):
+    """The regression gate's measure: :func:`largest_change` of every numeric variable (at the coordinates both
+    share) over the elements within double precision (:func:`within_precision`). Compare with :data:`GATE`."""
+    return largest_change(within_precision(new, reference), within_precision(reference, reference))
+
+
+def _same(a, b):
+    """Two attribute values are the same: texts equal (JSON texts read as their values), numbers within the gate,
+    relatively or, below 1, absolutely (an error estimate is a difference of two solutions: few relative digits)."""
+    if isinstance(a, str) and isinstance(b, str):
+        try:
+            a, b = json.loads(a), json.loads(b)
+        except ValueError:
+            return a == b
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    x, y = np.asarray(a), np.asarray(b)
+    if np.issubdtype(x.dtype, np.number) and np.issubdtype(y.dtype, np.number):
+        return x.shape == y.shape and bool(np.allclose(x, y, rtol=GATE, atol=GATE, equal_nan=True))
+    return x.shape == y.shape and bool(np.all(x == y))
+
+
+def difference(new, old):
+    """What makes ``new`` another dataset than ``old`` (None: the same within the gate), and the largest
+    :func:`gated_change` of their values (NaN when their grids differ).
+
+    The same: the same variables on the same grid (coordinates equal), texts and flags equal, attributes
+    the same (:func:`_same`) except :data:`PROVENANCE`, and every numeric element within :data:`GATE`.
+    """
+    if set(new.variables) != set(old.variables):
+        return "its variables changed", np.nan
+    for name in new.coords:
+        if not np.array_equal(new[name].values, old[name].values):
+            return f"its {name} grid changed", np.nan
+    for name, var in new.variables.items():
+        if var.dims != old[name].dims or var.shape != old[name].shape:
+            return f"the dimensions of {name} changed", np.nan
+    for name, var in new.data_vars.items():
+        if not np.issubdtype(var.dtype, np.number) and not np.array_equal(var.values, old[name].values):
+            return f"{name} changed", np.nan
+    for name, attrs, previous in [(None, new.attrs, old.attrs), *((v, new[v].attrs, old[v].attrs) for v in new.variables)]:
+        keys = (set(attrs) | set(previous)) - (set(PROVENANCE) if name is None else set())
+        for key in sorted(keys):
+            if key not in attrs or key not in previous or not _same(attrs[key], previous[key]):
+                return f"its attribute {key if name is None else f'{name}.{key}'} changed", np.nan
+    worst = gated_change(new, old)
+    name, change = max(worst.items(), key=lambda kv: kv[1], default=(None, 0.0))
+    return (None if change <= GATE else f"{name} changed by {change:.1e} > the gate {GATE:.0e}"), change
+
+
+def update(ds, name, directory=None):
+    """Write ``ds`` to ``<directory>/<name>.nc`` unless that file already holds it (:func:`difference` finds
+    none): then the file is left as it was, byte for byte, so rebuilding an unchanged checkout changes no file.
+    Returns one line saying which and why."""
+    directory = Path(directory) if directory is not None else data_dir()
+    target = directory / f"{name}.nc"
+    if not target.exists():
+        return f"{write(ds, name, directory)}: written (new)"
+    why, change = difference(ds, read(name, directory))
+    if why is None:
+        return f"{target}: kept (its values agree within the gate: largest change {change:.1e} <= {GATE:.0e})"
+    return f"{write(ds, name, directory)}: rewritten ({why})"

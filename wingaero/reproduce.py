@@ -1,9 +1,11 @@
 """``wingaero reproduce``: regenerate the datasets in data/ without building the book.
 
-Each dataset is computed by its function in :mod:`wingaero.studies`, written
-atomically, and compared with the file it replaces.
+Each dataset is computed by its function in :mod:`wingaero.studies` and compared with the file
+there: a file whose values agree within the regression gate is kept as it was, another is
+rewritten atomically; one line says which.
 """
 import importlib.util
+import io
 import os
 import sys
 import time
@@ -26,13 +28,26 @@ def fast_mode():
     return os.environ.get("WINGAERO_FAST", "0") == "1"
 
 
+def _tell(line):
+    """``line`` on the terminal. In a Jupyter kernel (a chapter of the book being built) ``sys.stderr`` goes
+    into the page, but its ``fileno()`` is the kernel's own stderr, the build's log, as for a subprocess."""
+    sys.stderr.flush()
+    try:
+        os.write(sys.stderr.fileno(), f"{line}\n".encode())
+    except (AttributeError, OSError, io.UnsupportedOperation):  # a stream without a file (pytest's capsys)
+        print(line, file=sys.stderr)
+
+
 def generate(name, fast=None, engine=None, directory=None):
-    """Compute dataset ``name`` (on ``engine``, default local processes), write it to the data directory
-    and return it."""
+    """Compute dataset ``name`` (on ``engine``, default local processes), update its file in the data directory
+    (:func:`wingaero.datasets.update`: rewritten only when its values changed beyond the regression gate), say
+    in one line what became of the file, and return the computed dataset."""
     if name not in STUDIES:
         raise ValueError(f"dataset: must be one of {', '.join(STUDIES)} (got {name!r})")
+    start = time.perf_counter()
     ds = STUDIES[name](fast=fast_mode() if fast is None else fast, engine=engine)
-    datasets.write(ds, name, directory)
+    seconds = time.perf_counter() - start
+    _tell(f"{datasets.update(ds, name, directory)}; computed in {seconds:.1f} s")
     return ds
 
 
@@ -55,17 +70,9 @@ def load_committed(name, directory=None):
     return load(name, directory)
 
 
-def _regenerate(name, fast, engine, directory):
-    """Compute one dataset and return (name, seconds, its largest relative change against the file it replaces)."""
-    previous = datasets.read(name, directory) if (directory / f"{name}.nc").exists() else None
-    start = time.perf_counter()
-    ds = generate(name, fast=fast, engine=engine, directory=directory)
-    seconds = time.perf_counter() - start
-    print(f"{name}: {seconds:.1f} s", file=sys.stderr)
-    if previous is None:
-        return name, f"{seconds:.1f}", "new"
-    worst = datasets.largest_change(ds, previous)
-    return name, f"{seconds:.1f}", f"{max(worst.values(), default=0.0):.2e}"
+def _folder(args):
+    # coarse grids never replace the committed full-resolution files: they go to a folder of their own
+    return datasets.data_dir() / "fast" if args.fast else datasets.data_dir()
 
 
 def run(args):
@@ -77,20 +84,15 @@ def run(args):
     if args.jobs is not None and args.jobs < 1:
         print("wingaero: --jobs: must be >= 1", file=sys.stderr)
         return 2
-    # coarse grids never replace the committed full-resolution files: they go to a folder of their own
-    directory = datasets.data_dir() / "fast" if args.fast else datasets.data_dir()
+    directory = _folder(args)
     if args.dask and importlib.util.find_spec("distributed") is None:
         print("wingaero: --dask: needs the dask extra (pip install 'wingaero[dask]')", file=sys.stderr)
         return 2
     with open_engine(args.jobs, args.dask) as engine:
         if args.dask:
             print(f"dask scheduler: {engine.client.scheduler.address}", file=sys.stderr)
-        rows = [_regenerate(name, args.fast, engine, directory) for name in names]
-    print(f"datasets written to {directory}", file=sys.stderr)
-    width = max(len(r[0]) for r in rows)
-    print(f"{'dataset':<{width}}  seconds  largest relative change")
-    for name, seconds, change in rows:
-        print(f"{name:<{width}}  {seconds:>7}  {change}")
+        for name in names:
+            generate(name, fast=args.fast, engine=engine, directory=directory)
     return 0
 
 
@@ -101,4 +103,4 @@ def add_parser(sub):
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--only", action="append", metavar="NAME", help="only this dataset (repeatable)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, outputs=lambda args: [_folder(args) / f"{n}.nc" for n in args.only or STUDIES])
