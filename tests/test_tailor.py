@@ -91,3 +91,23 @@ def test_designs_tied_to_the_tolerance_rank_in_grid_order():
     assert list(_ranked(margin)[:2]) == [1, 2]
     margin[1, 0] = 250.0 * (1 + 10 * TIE)  # a real difference decides
     assert list(_ranked(margin)[:2]) == [2, 1]
+
+
+def test_configurations_tied_to_the_tolerance_name_the_first():
+    """Configurations whose margins agree to TIE (divergence sets them all) are one critical set: the first of them
+    is reported, whichever the last digits make smallest; a real difference decides."""
+    from wingaero.tailor import TIE, critical_index
+    margins = np.array([[150.0, 150.0 * (1 - 1e-3 * TIE), 150.0 * (1 + 1e-3 * TIE), 300.0],
+                        [150.0, 150.0 * (1 - 10 * TIE), 150.0 * (1 - 1e-3 * TIE), 300.0]])
+    assert list(critical_index(margins)) == [0, 1]
+
+
+def test_the_committed_critical_configurations_follow_the_tie_rule():
+    """data/tailoring.nc names each map point's and optimum's critical configuration by that rule, from its own
+    margins: a recomputation (whose margins differ from it by round-off) names the same ones."""
+    from wingaero import datasets
+    from wingaero.tailor import critical_index
+    ds = datasets.read("tailoring", datasets.ROOT / "data")
+    for prefix in ("single", "two_ply", "optimum"):
+        np.testing.assert_array_equal(ds[f"{prefix}_critical_configuration"].values,
+                                      critical_index(ds[f"{prefix}_configuration_margin"].values), err_msg=prefix)

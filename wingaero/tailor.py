@@ -64,8 +64,17 @@ def evaluate(data, keys, x):
     per = res.get("configurations") or {"case": {k: v for k, v in res.items() if k != "title"}}
     limit = case.max_speed
     own = {n: min(r["flutter_speed_m_s"] or limit, r["divergence_speed_m_s"] or limit) for n, r in per.items()}
-    critical = min(own, key=own.get)
-    return own[critical], critical, per
+    return min(own.values()), list(own)[critical_index(list(own.values()))], per
+
+
+def critical_index(margins):
+    """Index (along the last axis of ``margins``) of the configuration that sets the robust margin: the first
+    whose margin is within :data:`TIE` of the smallest. Margins certified to TIE cannot tell configurations
+    apart, and they often tie (divergence, the same with any store, sets every configuration's): the last
+    digits must not pick one."""
+    margins = np.asarray(margins, float)
+    low = margins.min(axis=-1, keepdims=True)
+    return np.argmax(margins <= low + TIE * np.abs(low), axis=-1)
 
 
 def _speeds(data, keys, x, quantities=("divergence", "flutter")):
@@ -185,7 +194,7 @@ def design_map(data, varies, engine=None):
                                  "none counted as the search limit"}),
         "margin": (dims[:-1], own.min(axis=-1), {"units": "m s-1", "long_name": "robust margin: min over "
                    "configurations of min(V_F, V_D)"}),
-        "critical_configuration": (dims[:-1], np.argmin(own, axis=-1).astype(np.int16), {
+        "critical_configuration": (dims[:-1], critical_index(own).astype(np.int16), {
             "units": "1", "long_name": "index along configuration of the configuration that sets the margin"}),
         "discretization_error": (dims, collect("error"), {"units": "1",
                                  "long_name": "largest estimated relative discretization error"}),
