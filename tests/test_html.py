@@ -1,9 +1,10 @@
 """Build the book (`jupyter-book build . -W --keep-going`) and open it in headless Chromium.
 
 Checks that equations were typeset by the bundled MathJax (no CDN), that every figure
-loaded in the browser, and that every internal link and anchor resolves. The build is at
-full resolution unless WINGAERO_FAST=1; its datasets go to a temporary folder, never
-over the committed data/.
+loaded in the browser, and that every internal link and anchor resolves. The book is built in
+the fast mode (WINGAERO_FAST=1: coarser grids, the same pages, equations, figures and links),
+at full resolution when WINGAERO_FULL_BOOK=1 (the full build is `make book`'s); its datasets
+go to a temporary folder, never over the committed data/.
 """
 from html.parser import HTMLParser
 import os
@@ -26,11 +27,12 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
 @pytest.fixture(scope="session")
 def html(tmp_path_factory):
     out = tmp_path_factory.mktemp("book")
-    env = {**os.environ, "WINGAERO_DATA": str(out / "data")}
+    full = os.environ.get("WINGAERO_FULL_BOOK", "0") == "1"
+    env = {**os.environ, "WINGAERO_DATA": str(out / "data"), "WINGAERO_FAST": "0" if full else "1"}
     start = time.perf_counter()
     res = subprocess.run([str(Path(sys.executable).parent / "jupyter-book"), "build", str(ROOT), "--path-output",
                           str(out), "-W", "--keep-going"], capture_output=True, text=True, env=env, timeout=3000)
-    print(f"book build: {time.perf_counter() - start:.0f} s")
+    print(f"book build ({'full' if full else 'fast'}): {time.perf_counter() - start:.0f} s")
     assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-4000:]
     return out / "_build" / "html"
 
