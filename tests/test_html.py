@@ -2,9 +2,10 @@
 
 Checks that equations were typeset by the bundled MathJax (no CDN), that every figure
 loaded in the browser, and that every internal link and anchor resolves. The book is built in
-the fast mode (WINGAERO_FAST=1: coarser grids, the same pages, equations, figures and links),
-at full resolution when WINGAERO_FULL_BOOK=1 (the full build is `make book`'s); its datasets
-go to a temporary folder, never over the committed data/.
+the fast mode (WINGAERO_FAST=1: coarser grids, the same pages, equations, figures and links;
+the datasets the full build reads as committed are read as committed), at full resolution
+when WINGAERO_FULL_BOOK=1 (the full build is `make book`'s); its datasets go to a temporary
+folder, never over the committed data/.
 """
 from html.parser import HTMLParser
 import os
@@ -18,6 +19,8 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
+from wingaero.reproduce import READ_AS_COMMITTED
+
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -29,6 +32,10 @@ def html(tmp_path_factory):
     out = tmp_path_factory.mktemp("book")
     full = os.environ.get("WINGAERO_FULL_BOOK", "0") == "1"
     env = {**os.environ, "WINGAERO_DATA": str(out / "data"), "WINGAERO_FAST": "0" if full else "1"}
+    if not full:  # read, as the full build does, the datasets it reads as committed (tests/test_book computes their fast grids)
+        (out / "data").mkdir()
+        for name in READ_AS_COMMITTED:
+            shutil.copy2(ROOT / "data" / f"{name}.nc", out / "data")
     start = time.perf_counter()
     res = subprocess.run([str(Path(sys.executable).parent / "jupyter-book"), "build", str(ROOT), "--path-output",
                           str(out), "-W", "--keep-going"], capture_output=True, text=True, env=env, timeout=3000)
