@@ -71,7 +71,7 @@ def _grid_point(args):
     for phi in lm.GRIDS["divergence"]:
         s, k = (case.analysis(case.wing(phi, shear=theory), ("divergence",)) for theory in (True, False))
         divergence.append(_ratio(k.divergence.speed, s.divergence.speed))
-        error = max(error, *(float(r.error.divergence_speed) for r in (s, k) if r.divergence.found))
+        error = max([error, *(float(r.error.divergence_speed) for r in (s, k) if r.divergence.found)])
     return {"speed": speed, "frequency": freq, "divergence": np.array(divergence), "branch": branch, "error": error}
 
 
