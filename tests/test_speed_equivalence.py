@@ -6,7 +6,7 @@ the strip-theory load matrices as five fixed matrices weighted by 1, 1/k, 1/k^2,
 The reference functions here assemble everything from scratch the plain way, as the
 package did before, so that any difference is a defect of the fast path: K, M, the
 condensation, A(k) must agree to 1e-12 relative to their largest entry, K^-1 (M + A(k)) to 1e-12
-of |K^-1| |M + A(k)|, the divergence eigenvalue 1/q_n to 5e-11 of the largest and a flutter point (speed, frequency, p-k
+of |K^-1| |M + A(k)|, the divergence eigenvalue 1/q_n to 1e-12 of the largest and a flutter point (speed, frequency, p-k
 speed, branch) to 1e-10.
 """
 from dataclasses import replace
@@ -183,10 +183,10 @@ def test_fast_assembly_equals_the_straightforward_one(name, terms):
         assert np.max(np.abs(system.k_matrix(k) - Kinv @ B)) <= bound
     (q_ref, scale), q = reference_divergence(model, flow, K), divergence_pressure(model, flow)
     assert (q is None) == (q_ref is None)
-    # mu = 1/q_n is an eigenvalue of a nonsymmetric problem, exact to its round-off relative to the largest |mu|:
-    # up to 6e-12 seen (the plate's, also between two runs of the same code), and a spurious root far out
-    # (4e8 Pa, the Hollowell plate at 14 terms) is a small mu that moves by 2e-10 of itself
-    assert q is None or abs(1 / q - 1 / q_ref) <= 5e-11 * scale
+    # the package solves the same full problem without eigenvectors: the eigenvalues are the same to the last bit
+    # (36 of 36 models checked), but a round-off tolerance keeps the test about what matters, the root:
+    # mu = 1/q_n relative to the largest |mu| of this nonsymmetric problem
+    assert q is None or abs(1 / q - 1 / q_ref) <= TOL * scale
 
 
 class ReferenceSystem(FlutterSystem):

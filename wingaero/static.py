@@ -55,23 +55,21 @@ def divergence_mode(model, flow):
     positive root exists (no divergence, typical of swept-back wings). Whether a root
     is a result or an artefact of the discretization is decided by refining
     (:mod:`wingaero.convergence`): a root that moves is none.
-
-    Solved on the condensed coordinates q = T a of :meth:`wingaero.galerkin.GalerkinModel.reduction`,
-    T^T A_s T a = mu T^T K T a, which has the same nonzero mu: the steady loads act on h and theta
-    alone, so A_s vanishes on the condensed (massless) directions Z, and there Z^T (A_s - mu K) q = 0
-    with mu != 0 is Z^T K q = 0, the condensation itself. The shape returned is T a, of unit norm.
     """
     return _divergence(model, flow, shape=True)
 
 
 def divergence_pressure(model, flow):
-    """q_n at divergence [Pa], or None (:func:`divergence_mode`; the eigenvalues alone, without the shapes)."""
+    """q_n at divergence [Pa], or None (:func:`divergence_mode`, the eigenvalues alone: the same to the last bit,
+    for less than half the work of the shapes)."""
     return _divergence(model, flow, shape=False)[0]
 
 
 def _divergence(model, flow, shape):
-    T = model.reduction()
-    out = scipy.linalg.eig(T.T @ static_aero_matrix(model, flow) @ T, model.reduced_matrices()[0], right=shape)
+    # on every coordinate, the massless ones too: the condensed problem has the same roots but other round-off,
+    # and where several store configurations share a divergence speed (stores do not change it) round-off
+    # decides which one a design map calls critical
+    out = scipy.linalg.eig(static_aero_matrix(model, flow), model.K, right=shape)
     mu, vec = out if shape else (out, None)
     ok = np.isfinite(mu)
     mu = mu[ok]
@@ -80,10 +78,7 @@ def _divergence(model, flow, shape):
     if real.size == 0:
         return None, None
     i = real[np.argmax(mu.real[real])]
-    if not shape:
-        return float(1.0 / mu[i].real), None
-    q = T @ vec[:, ok][:, i].real
-    return float(1.0 / mu[i].real), q / np.linalg.norm(q)
+    return float(1.0 / mu[i].real), (vec[:, ok][:, i].real if shape else None)
 
 
 def strain_energy_density(model, q):
