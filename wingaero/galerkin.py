@@ -239,7 +239,7 @@ def _state_matrix(bases, semispan, transverse_shear, eta):
     return N
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=48)  # a certified point's levels of four store configurations; N is ~0.1-2 MB
 def _quadrature(bases, semispan, transverse_shear):
     """Gauss points eta and weights on each element, exact for the products of two trial functions, and the state
     matrix N there (read-only): the parameter-free part of every model with these bases, semispan and kinematics,
