@@ -74,11 +74,6 @@ def divergence_mode(model, flow):
     ----------
     Gern and Librescu (2000), Eqs. (12)–(14); Diederich and Budiansky (1948) for the
     divergence of swept wings.
-
-    Solved on the condensed coordinates q = T a of :meth:`wingaero.galerkin.GalerkinModel.reduction`,
-    Tᵀ A_s T a = μ Tᵀ K T a, which has the same nonzero μ: the steady loads act on h and θ alone,
-    so A_s vanishes on the condensed (massless) directions Z, and there Zᵀ (A_s − μ K) q = 0 with
-    μ ≠ 0 is Zᵀ K q = 0, the condensation itself. The shape returned is T a, of unit norm.
     """
     return _divergence(model, flow, shape=True)
 
@@ -102,8 +97,10 @@ def divergence_pressure(model, flow):
 
 
 def _divergence(model, flow, shape):
-    T = model.reduction()
-    out = scipy.linalg.eig(T.T @ static_aero_matrix(model, flow) @ T, model.reduced_matrices()[0], right=shape)
+    # on every coordinate, the massless ones too: the condensed problem has the same roots but other round-off,
+    # and where several store configurations share a divergence speed (stores do not change it) round-off
+    # decides which one a design map calls critical
+    out = scipy.linalg.eig(static_aero_matrix(model, flow), model.K, right=shape)
     mu, vec = out if shape else (out, None)
     ok = np.isfinite(mu)
     mu = mu[ok]
@@ -112,10 +109,7 @@ def _divergence(model, flow, shape):
     if real.size == 0:
         return None, None
     i = real[np.argmax(mu.real[real])]
-    if not shape:
-        return float(1.0 / mu[i].real), None
-    q = T @ vec[:, ok][:, i].real
-    return float(1.0 / mu[i].real), q / np.linalg.norm(q)
+    return float(1.0 / mu[i].real), (vec[:, ok][:, i].real if shape else None)
 
 
 def strain_energy_density(model, q):
