@@ -196,3 +196,16 @@ def test_the_cf_checker_catches_a_fill_value_on_a_coordinate(tmp_path):
     path = tmp_path / "bad.nc"
     small().to_netcdf(path, engine="h5netcdf", encoding={"n": {"_FillValue": -1}})
     assert any("_FillValue" in m for m in cf_report(path, tmp_path)["high"])
+
+
+def test_a_grid_that_differs_in_its_last_bit_is_the_same_grid():
+    """numpy.geomspace differs in its last bit between libm builds: such a grid is the same one (the values are
+    then compared on it), a grid moved by more than round-off is another."""
+    import xarray as xr
+    from wingaero.datasets import GRID_RTOL, difference
+    k = np.geomspace(1e-3, 10.0, 41)
+    old = xr.Dataset({"c": ("k", np.cos(k))}, coords={"k": k})
+    ulp = old.assign_coords(k=np.nextafter(k, np.inf))
+    assert difference(ulp, old) == (None, 0.0)
+    moved = old.assign_coords(k=k * (1 + 100 * GRID_RTOL))
+    assert difference(moved, old)[0] == "its k grid changed"

@@ -232,17 +232,26 @@ def _same(a, b):
     return x.shape == y.shape and bool(np.all(x == y))
 
 
+#: relative agreement of two floating-point grids that count as one (a grid computed by libm, e.g. geomspace,
+#: differs in its last bit between machines)
+GRID_RTOL = 1e-12
+
+
 def difference(new, old):
     """What makes ``new`` another dataset than ``old`` (None: the same within the gate), and the largest
     :func:`gated_change` of their values (NaN when their grids differ).
 
-    The same: the same variables on the same grid (coordinates equal), texts and flags equal, attributes
+    The same: the same variables on the same grid (coordinates equal; floating-point ones to
+    :data:`GRID_RTOL`, as ``numpy.geomspace`` differs in its last bit between libm builds), texts and flags equal, attributes
     the same (:func:`_same`) except :data:`PROVENANCE`, and every numeric element within :data:`GATE`.
     """
     if set(new.variables) != set(old.variables):
         return "its variables changed", np.nan
     for name in new.coords:
-        if not np.array_equal(new[name].values, old[name].values):
+        x, y = new[name].values, old[name].values
+        if x.shape == y.shape and np.issubdtype(x.dtype, np.floating) and np.allclose(x, y, rtol=GRID_RTOL, atol=0):
+            new = new.assign_coords({name: (new[name].dims, y, new[name].attrs)})  # a grid made by libm: its last bit
+        elif not np.array_equal(x, y):
             return f"its {name} grid changed", np.nan
     for name, var in new.variables.items():
         if var.dims != old[name].dims or var.shape != old[name].shape:
