@@ -12,10 +12,6 @@ from typing import Optional
 import numpy as np
 
 
-def _float(x):
-    return None if x is None else float(x)
-
-
 @dataclass(frozen=True, kw_only=True)
 class FlutterPoint:
     """The k-method flutter onset of one wing on one discretization, or that there is none.

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..engine import Engine
 from ..results import FLUTTER_ERRORS
-from ..schema import collect, variable
+from ..schema import collect, missing_as_nan, variable
 
 THEORIES = ("transverse shear (R = 81)", "Kirchhoff (R -> 0)")
 
@@ -35,7 +35,7 @@ def _divergence(args):
     case, phi, sweep, shear = args
     r = case.analysis(case.wing(phi, sweep, shear=shear), ("divergence",))
     q = r.divergence.dynamic_pressure
-    return {"pressure": np.nan if q is None else q, "error": r.error.largest("divergence_dynamic_pressure"),
+    return {"pressure": missing_as_nan(q), "error": r.error.largest("divergence_dynamic_pressure"),
             "terms": r.discretization.terms, "converged": r.converged}
 
 
@@ -50,11 +50,11 @@ def _flutter(args):
     case, phi, sweep, configuration, shear = args
     r = case.analysis(case.wing(phi, sweep, configuration, shear=shear), ("flutter",), pk_check=True)
     f = r.flutter
-    return {"speed": f.speed if f.found else np.nan,
+    return {"speed": missing_as_nan(f.speed),
             "angular_frequency": 2 * np.pi * f.frequency if f.found else np.nan,
-            "reduced_frequency": f.reduced_frequency if f.found else np.nan,
+            "reduced_frequency": missing_as_nan(f.reduced_frequency),
             "mode": int(f.mode) if f.found else 0,
-            "pk_speed": np.nan if f.pk_speed is None else f.pk_speed,
+            "pk_speed": missing_as_nan(f.pk_speed),
             "error": r.error.largest(*FLUTTER_ERRORS), "terms": r.discretization.terms, "converged": r.converged}
 
 
