@@ -82,6 +82,216 @@ def _animate(case, res, path):
     return 0
 
 
+def _sweep(args):
+    """``wingaero sweep``."""
+    from .cases import CaseError, output_folder, parse_case, read_case_data
+    from .datasets import write
+    from .engine import open_engine
+    from .sweep import grid_cases, parse_vary, sweep
+    try:
+        if args.output.suffix != ".nc":
+            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
+        output_folder("-o", args.output)
+        if not 1 <= args.frequencies <= 50:
+            raise CaseError(f"--frequencies: must be in 1-50 (got {args.frequencies})")
+        data = read_case_data(args.case)
+        if parse_case(data).air.compressibility != "none" and args.sensitivities:
+            raise CaseError("--sensitivities: the derivatives are those of the incompressible flutter point; "
+                            "they need flow.compressibility = 'none'")
+        varies = [parse_vary(v, data) for v in args.vary]
+        if len({k for k, _ in varies}) != len(varies):
+            raise CaseError("--vary: a key is given twice")
+        if args.jobs is not None and args.jobs < 1:
+            raise CaseError("--jobs: must be >= 1")
+        grid_cases(data, varies)  # every point valid before anything is computed
+    except CaseError as err:
+        print(f"wingaero: {err}", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        ds = sweep(data, varies, engine, args.frequencies, args.sensitivities)
+    out = write(ds, args.output.stem, args.output.parent)
+    print(f"{ds.flutter_speed.size} points written to {out}", file=sys.stderr)
+    print(json.dumps({"output": str(out), "dimensions": dict(ds.flutter_speed.sizes)}))
+    return 0
+
+
+def _sweep_parser(sub):
+    p = sub.add_parser("sweep", help="analyze a case over a grid of any of its numbers; write a CF netCDF dataset")
+    p.add_argument("case", help="TOML case file, or the name of a packaged example")
+    p.add_argument("--vary", action="append", required=True, metavar="KEY=SPEC",
+                   help="a dotted key of the case file and its values: START:STOP:STEP (STOP included) or "
+                        "V1,V2,... (repeat for more dimensions)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="the netCDF file to write (.nc)")
+    p.add_argument("--frequencies", type=int, default=3, help="natural frequencies per point (default 3)")
+    p.add_argument("--sensitivities", action="store_true",
+                   help="add d(flutter speed)/d(key) and d(flutter frequency)/d(key) for every varied key")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    p.set_defaults(run=_sweep, outputs=lambda args: [args.output])
+
+
+def _tailor(args):
+    """``wingaero tailor``."""
+    from .cases import CaseError, assign, output_folder, parse_case, read_case_data
+    from .datasets import finalize, write
+    from .engine import open_engine
+    from .tailor import parse_design, tailor
+    try:
+        if args.output is not None and args.output.suffix != ".nc":
+            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
+        if args.output is not None:
+            output_folder("-o", args.output)
+        data = read_case_data(args.case)
+        if parse_case(data).air.compressibility != "none":
+            raise CaseError("flow.compressibility: tailor searches with the incompressible flutter speeds' "
+                            "gradients; use 'none' (analyze the tailored design with the correction)")
+        designs = [parse_design(d, data) for d in args.design]
+        if len({k for k, _, _ in designs}) != len(designs):
+            raise CaseError("--design: a key is given twice")
+        for key, lo, hi in designs:  # both ends must be valid cases
+            for v in (lo, hi):
+                try:
+                    parse_case(assign(data, key, v))
+                except CaseError as err:
+                    raise CaseError(f"--design {key}: at {v:g}: {err}") from None
+        if args.jobs is not None and args.jobs < 1:
+            raise CaseError("--jobs: must be >= 1")
+    except CaseError as err:
+        print(f"wingaero: {err}", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        result, ds = tailor(data, designs, engine)
+    if args.output is not None:
+        title = parse_case(data).title
+        finalize(ds, f"Tailoring of {title!r}: " + ", ".join(k for k, _, _ in designs), {"case": data, "design": designs},
+                 f"Robust margin (min over store configurations of min(V_F, V_D)) of {title!r} over a grid of "
+                 + ", ".join(k for k, _, _ in designs) + ", with the refined robust design in the attributes.")
+        print(f"map written to {write(ds, args.output.stem, args.output.parent)}", file=sys.stderr)
+    public = {k: result[k] for k in ("design", "margin_m_s", "critical_configuration", "configurations")}
+    if args.json:
+        print(json.dumps(public))
+    else:
+        print("design: " + ", ".join(f"{k} = {v:.4g}" for k, v in result["design"].items()))
+        print(f"robust margin: {result['margin_m_s']:.5g} m/s, critical configuration {result['critical_configuration']!r}")
+        for name, r in result["configurations"].items():
+            vf, vd = r["flutter_speed_m_s"], r["divergence_speed_m_s"]
+            print(f"  {name}: flutter {'none' if vf is None else f'{vf:.5g} m/s, branch ' + str(r['flutter_mode'])}; "
+                  f"divergence {'none' if vd is None else f'{vd:.5g} m/s'}")
+    return 0
+
+
+def _tailor_parser(sub):
+    p = sub.add_parser("tailor", help="the design with the largest margin over every store configuration")
+    p.add_argument("case", help="TOML case file (with [[configurations]]), or a packaged example's name")
+    p.add_argument("--design", action="append", required=True, metavar="KEY=LO:HI",
+                   help="a dotted key of the case file and its range (repeat for more design variables)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("-o", "--output", type=Path, help="write the evaluated designs (the map) to this netCDF file")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    p.set_defaults(run=_tailor, outputs=lambda args: [args.output])
+
+
+def _envelope(args):
+    """``wingaero envelope``."""
+    import copy
+    from .cases import CaseError, output_folder, parse_case, read_case_data
+    from .datasets import write
+    from .engine import open_engine
+    from .envelope import envelope
+    from .sweep import grid_cases, parse_values
+    try:
+        if args.output is not None and args.output.suffix != ".nc":
+            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
+        if args.plot is not None and args.plot.suffix not in (".png", ".svg", ".pdf"):
+            raise CaseError(f"--plot {args.plot}: the picture is a .png, .svg or .pdf file")
+        if args.output is None and args.plot is None:
+            raise CaseError("envelope: give -o OUT.nc, --plot OUT.png or both")
+        for option, path in (("-o", args.output), ("--plot", args.plot)):
+            if path is not None:
+                output_folder(option, path)
+        data = read_case_data(args.case)
+        parse_case(data)
+        altitudes = parse_values(args.altitude, "flow.altitude")
+        probe = copy.deepcopy(data)
+        probe.setdefault("flow", {}).pop("density", None)
+        grid_cases(probe, [("flow.altitude", altitudes)])  # every altitude valid before anything is computed
+        if args.jobs is not None and args.jobs < 1:
+            raise CaseError("--jobs: must be >= 1")
+    except CaseError as err:
+        print(f"wingaero: {str(err).replace('--vary', '--altitude')}", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        ds = envelope(data, altitudes, engine)
+    if args.output is not None:
+        print(f"{ds.flow_altitude.size} altitudes written to {write(ds, args.output.stem, args.output.parent)}",
+              file=sys.stderr)
+    if args.plot is not None:
+        import matplotlib
+        matplotlib.use("Agg")
+        from .plotting import envelope_figure
+        envelope_figure(ds).savefig(args.plot, dpi=120)
+        print(f"picture written to {args.plot}", file=sys.stderr)
+    print(json.dumps({"output": None if args.output is None else str(args.output),
+                      "plot": None if args.plot is None else str(args.plot), "altitudes": int(ds.flow_altitude.size)}))
+    return 0
+
+
+def _envelope_parser(sub):
+    p = sub.add_parser("envelope", help="flutter and divergence boundaries (TAS, EAS, Mach) against altitude")
+    p.add_argument("case", help="TOML case file, or the name of a packaged example")
+    p.add_argument("--altitude", required=True, metavar="START:STOP:STEP",
+                   help="altitudes [m] of the 1976 standard atmosphere (STOP included), or V1,V2,...")
+    p.add_argument("-o", "--output", type=Path, help="the netCDF file to write (.nc)")
+    p.add_argument("--plot", type=Path, help="the picture to draw (.png, .svg or .pdf)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    p.set_defaults(run=_envelope, outputs=lambda args: [args.output, args.plot])
+
+
+def _reproduce_folder(args):
+    """Where ``wingaero reproduce`` writes: coarse grids never replace the committed full-resolution files."""
+    from .datasets import data_dir
+    return data_dir() / "fast" if args.fast else data_dir()
+
+
+def _reproduce(args):
+    """``wingaero reproduce``."""
+    import importlib.util
+    from .engine import open_engine
+    from .reproduce import generate
+    from .studies import STUDIES
+    names = args.only or list(STUDIES)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        print(f"wingaero: --only: unknown dataset {unknown[0]!r} (allowed: {', '.join(STUDIES)})", file=sys.stderr)
+        return 2
+    if args.jobs is not None and args.jobs < 1:
+        print("wingaero: --jobs: must be >= 1", file=sys.stderr)
+        return 2
+    directory = _reproduce_folder(args)
+    if args.dask and importlib.util.find_spec("distributed") is None:
+        print("wingaero: --dask: needs the dask extra (pip install 'wingaero[dask]')", file=sys.stderr)
+        return 2
+    with open_engine(args.jobs, args.dask) as engine:
+        if args.dask:
+            print(f"dask scheduler: {engine.client.scheduler.address}", file=sys.stderr)
+        for name in names:
+            generate(name, fast=args.fast, engine=engine, directory=directory)
+    return 0
+
+
+def _reproduce_parser(sub):
+    p = sub.add_parser("reproduce", help="regenerate every dataset in data/ (or $WINGAERO_DATA)")
+    p.add_argument("--fast", action="store_true",
+                   help="coarse grids (a subset of the full ones), written to the data directory's fast/ folder")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--only", action="append", metavar="NAME", help="only this dataset (repeatable)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a dask scheduler ('local': a LocalCluster)")
+    from .studies import STUDIES
+    p.set_defaults(run=_reproduce, outputs=lambda args: [_reproduce_folder(args) / f"{n}.nc" for n in args.only or STUDIES])
+
+
 def _stamp(path):
     """What tells a file apart from its next version (a rename gives a new inode), None when there is none."""
     try:
@@ -138,14 +348,8 @@ def _main(argv, before):
     p.set_defaults(outputs=lambda args: [args.plot, args.animate])
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
-    from .envelope import add_parser as add_envelope
-    from .reproduce import add_parser as add_reproduce
-    from .sweep import add_parser as add_sweep
-    from .tailor import add_parser as add_tailor
-    add_reproduce(sub)
-    add_sweep(sub)
-    add_tailor(sub)
-    add_envelope(sub)
+    for add in (_reproduce_parser, _sweep_parser, _tailor_parser, _envelope_parser):
+        add(sub)
     args = parser.parse_args(argv)
     before.update({Path(f): _stamp(f) for f in getattr(args, "outputs", lambda args: [])(args) if f is not None})
     if args.command == "claims":

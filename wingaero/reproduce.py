@@ -1,17 +1,15 @@
-"""``wingaero reproduce``: regenerate the datasets in data/ without building the book.
+"""The library behind ``wingaero reproduce`` (command line in :mod:`wingaero.cli`): regenerate the datasets in data/ without building the book.
 
 Each dataset is computed by its function in :mod:`wingaero.studies` and compared with the file
 there: a file whose values agree within the regression gate is kept as it was, another is
 rewritten atomically; one line says which.
 """
-import importlib.util
 import io
 import os
 import sys
 import time
 
 from . import datasets
-from .engine import open_engine
 from .studies import STUDIES
 
 
@@ -125,39 +123,3 @@ def load_committed(name, directory=None):
     if name in READ_AS_COMMITTED and not fast_mode() and not (directory / f"{name}.nc").exists() and (committed / f"{name}.nc").exists():
         return datasets.read(name, committed)
     return load(name, directory)
-
-
-def _folder(args):
-    # coarse grids never replace the committed full-resolution files: they go to a folder of their own
-    return datasets.data_dir() / "fast" if args.fast else datasets.data_dir()
-
-
-def run(args):
-    names = args.only or list(STUDIES)
-    unknown = [n for n in names if n not in STUDIES]
-    if unknown:
-        print(f"wingaero: --only: unknown dataset {unknown[0]!r} (allowed: {', '.join(STUDIES)})", file=sys.stderr)
-        return 2
-    if args.jobs is not None and args.jobs < 1:
-        print("wingaero: --jobs: must be >= 1", file=sys.stderr)
-        return 2
-    directory = _folder(args)
-    if args.dask and importlib.util.find_spec("distributed") is None:
-        print("wingaero: --dask: needs the dask extra (pip install 'wingaero[dask]')", file=sys.stderr)
-        return 2
-    with open_engine(args.jobs, args.dask) as engine:
-        if args.dask:
-            print(f"dask scheduler: {engine.client.scheduler.address}", file=sys.stderr)
-        for name in names:
-            generate(name, fast=args.fast, engine=engine, directory=directory)
-    return 0
-
-
-def add_parser(sub):
-    p = sub.add_parser("reproduce", help="regenerate every dataset in data/ (or $WINGAERO_DATA)")
-    p.add_argument("--fast", action="store_true",
-                   help="coarse grids (a subset of the full ones), written to the data directory's fast/ folder")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--only", action="append", metavar="NAME", help="only this dataset (repeatable)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run, outputs=lambda args: [_folder(args) / f"{n}.nc" for n in args.only or STUDIES])

@@ -1,4 +1,4 @@
-"""``wingaero sweep``: the results of ``analyze`` over a grid of any numbers of a case file.
+"""The library behind ``wingaero sweep`` (its command line is in :mod:`wingaero.cli`): the results of ``analyze`` over a grid of any numbers of a case file.
 
 Each ``--vary KEY=SPEC`` names a number of the case file by its dotted path (list
 entries by index: ``section.plies.0.angle``, ``stores.1.position``) and the values it
@@ -8,19 +8,17 @@ anything is computed, and analysed like ``wingaero analyze`` (certified to
 ``solution.tolerance``); a case with ``[[configurations]]`` adds a ``configuration``
 dimension. The points run on a :class:`wingaero.engine.Engine`.
 """
-import json
 import math
 import re
-import sys
 
 import numpy as np
 import xarray as xr
 
 from .analysis import analyze
-from .cases import CaseError, assign, output_folder, parse_case, read_case_data
-from .datasets import finalize, write
+from .cases import CaseError, assign, parse_case
+from .datasets import finalize
 from .derivatives import flutter_derivatives
-from .engine import Engine, open_engine
+from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
 
 #: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
@@ -262,48 +260,3 @@ def _dataset(rows, shape, dims, frequencies, names):
     if names:
         coords["configuration"] = ("configuration", names, {"units": "1", "long_name": "store configuration"})
     return xr.Dataset(variables, coords=coords)
-
-
-def run(args):
-    """``wingaero sweep`` (see :func:`add_parser`)."""
-    try:
-        if args.output.suffix != ".nc":
-            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
-        output_folder("-o", args.output)
-        if not 1 <= args.frequencies <= 50:
-            raise CaseError(f"--frequencies: must be in 1-50 (got {args.frequencies})")
-        data = read_case_data(args.case)
-        if parse_case(data).air.compressibility != "none" and args.sensitivities:
-            raise CaseError("--sensitivities: the derivatives are those of the incompressible flutter point; "
-                            "they need flow.compressibility = 'none'")
-        varies = [parse_vary(v, data) for v in args.vary]
-        if len({k for k, _ in varies}) != len(varies):
-            raise CaseError("--vary: a key is given twice")
-        if args.jobs is not None and args.jobs < 1:
-            raise CaseError("--jobs: must be >= 1")
-        grid_cases(data, varies)  # every point valid before anything is computed
-    except CaseError as err:
-        print(f"wingaero: {err}", file=sys.stderr)
-        return 2
-    with open_engine(args.jobs, args.dask) as engine:
-        ds = sweep(data, varies, engine, args.frequencies, args.sensitivities)
-    out = write(ds, args.output.stem, args.output.parent)
-    print(f"{ds.flutter_speed.size} points written to {out}", file=sys.stderr)
-    print(json.dumps({"output": str(out), "dimensions": dict(ds.flutter_speed.sizes)}))
-    return 0
-
-
-def add_parser(sub):
-    from pathlib import Path
-    p = sub.add_parser("sweep", help="analyze a case over a grid of any of its numbers; write a CF netCDF dataset")
-    p.add_argument("case", help="TOML case file, or the name of a packaged example")
-    p.add_argument("--vary", action="append", required=True, metavar="KEY=SPEC",
-                   help="a dotted key of the case file and its values: START:STOP:STEP (STOP included) or "
-                        "V1,V2,... (repeat for more dimensions)")
-    p.add_argument("-o", "--output", type=Path, required=True, help="the netCDF file to write (.nc)")
-    p.add_argument("--frequencies", type=int, default=3, help="natural frequencies per point (default 3)")
-    p.add_argument("--sensitivities", action="store_true",
-                   help="add d(flutter speed)/d(key) and d(flutter frequency)/d(key) for every varied key")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run, outputs=lambda args: [args.output])

@@ -1,4 +1,4 @@
-"""``wingaero tailor``: the design that keeps the most margin whichever stores the wing carries.
+"""The library behind ``wingaero tailor`` (command line in :mod:`wingaero.cli`): the design that keeps the most margin whichever stores the wing carries.
 
 The robust margin of a design x (numbers of the case file: ply angles, ...) is
 
@@ -17,18 +17,16 @@ kept only when it improves on the grid's best, and the reported margin is always
 """
 import json
 import math
-import sys
 
 import numpy as np
 import scipy.optimize
 import xarray as xr
 
 from .analysis import analyze
-from .cases import CaseError, assign, output_folder, parse_case, read_case_data
+from .cases import CaseError, assign, parse_case
 from .convergence import DEFAULT_TOLERANCE, certified_analysis
-from .datasets import finalize, write
 from .derivatives import flutter_derivatives
-from .engine import Engine, open_engine
+from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
 from .sweep import UNITS, dimension, grid_cases, numeric_keys
 
@@ -314,63 +312,3 @@ def tailor(data, designs, engine=None, points=None):
               "grid_margin_m_s": float(robust[best])}
     ds.attrs.update(tailored_design=json.dumps(result["design"]), tailored_margin_m_s=result["margin_m_s"])
     return result, ds
-
-
-def run(args):
-    """``wingaero tailor`` (see :func:`add_parser`)."""
-    try:
-        if args.output is not None and args.output.suffix != ".nc":
-            raise CaseError(f"-o {args.output}: the output is a netCDF file (.nc)")
-        if args.output is not None:
-            output_folder("-o", args.output)
-        data = read_case_data(args.case)
-        if parse_case(data).air.compressibility != "none":
-            raise CaseError("flow.compressibility: tailor searches with the incompressible flutter speeds' "
-                            "gradients; use 'none' (analyze the tailored design with the correction)")
-        designs = [parse_design(d, data) for d in args.design]
-        if len({k for k, _, _ in designs}) != len(designs):
-            raise CaseError("--design: a key is given twice")
-        for key, lo, hi in designs:  # both ends must be valid cases
-            for v in (lo, hi):
-                try:
-                    parse_case(assign(data, key, v))
-                except CaseError as err:
-                    raise CaseError(f"--design {key}: at {v:g}: {err}") from None
-        if args.jobs is not None and args.jobs < 1:
-            raise CaseError("--jobs: must be >= 1")
-    except CaseError as err:
-        print(f"wingaero: {err}", file=sys.stderr)
-        return 2
-    with open_engine(args.jobs, args.dask) as engine:
-        result, ds = tailor(data, designs, engine)
-    if args.output is not None:
-        title = parse_case(data).title
-        finalize(ds, f"Tailoring of {title!r}: " + ", ".join(k for k, _, _ in designs), {"case": data, "design": designs},
-                 f"Robust margin (min over store configurations of min(V_F, V_D)) of {title!r} over a grid of "
-                 + ", ".join(k for k, _, _ in designs) + ", with the refined robust design in the attributes.")
-        print(f"map written to {write(ds, args.output.stem, args.output.parent)}", file=sys.stderr)
-    public = {k: result[k] for k in ("design", "margin_m_s", "critical_configuration", "configurations")}
-    if args.json:
-        print(json.dumps(public))
-    else:
-        print("design: " + ", ".join(f"{k} = {v:.4g}" for k, v in result["design"].items()))
-        print(f"robust margin: {result['margin_m_s']:.5g} m/s, critical configuration {result['critical_configuration']!r}")
-        for name, r in result["configurations"].items():
-            vf, vd = r["flutter_speed_m_s"], r["divergence_speed_m_s"]
-            print(f"  {name}: flutter {'none' if vf is None else f'{vf:.5g} m/s, branch ' + str(r['flutter_mode'])}; "
-                  f"divergence {'none' if vd is None else f'{vd:.5g} m/s'}")
-    return 0
-
-
-def add_parser(sub):
-    from pathlib import Path
-    p = sub.add_parser("tailor", help="the design with the largest margin over every store configuration")
-    p.add_argument("case", help="TOML case file (with [[configurations]]), or a packaged example's name")
-    p.add_argument("--design", action="append", required=True, metavar="KEY=LO:HI",
-                   help="a dotted key of the case file and its range (repeat for more design variables)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("-o", "--output", type=Path, help="write the evaluated designs (the map) to this netCDF file")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
-    p.set_defaults(run=run, outputs=lambda args: [args.output])
-
