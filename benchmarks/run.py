@@ -116,10 +116,8 @@ def eig_reference(repeat=7, number=200):
 
 
 def _plate_with_tip_store():
-    from wingaero.cases import read_case_data
-    data = read_case_data("graphite-epoxy-plate")
-    data["stores"] = [{"position": 1.0, "mass_ratio": 0.1, "cg_offset": -0.4, "radius_of_gyration": 0.25}]
-    return data
+    from wingaero.studies.numerical import plate_with_tip_store
+    return plate_with_tip_store()
 
 
 def points(rounds=3):

@@ -100,6 +100,88 @@ class Root:
         return self.k is not None
 
 
+@dataclass(frozen=True)
+class ModalGrid(KGrid):
+    """A :class:`KGrid` of the reduced search (:meth:`FlutterSystem.modal_sweep`) on the lowest ``modes`` in-vacuo
+    modes, its ``omega``, ``g`` and ``speed`` from the eigenvalues ``mu`` = (1 + i g) / omega^2 [s^2] corrected by the
+    truncation estimate; ``correction`` [s^2] and ``g_change`` [-] (point, branch): that correction of mu and how
+    much it moved g, the estimate of the truncation's effect; ``reach`` (point,): (b / (k cos Lambda))^2 [m^2], so that a
+    branch is at V [m/s] where Re mu = reach / V^2. ``shapes`` are on the reduced coordinates of the full
+    discretization."""
+
+    modes: int
+    mu: np.ndarray
+    correction: np.ndarray
+    g_change: np.ndarray
+    reach: np.ndarray
+
+
+#: in-vacuo modes of the reduced global search beyond the tracked branches (:meth:`FlutterSystem.modal_sweep`)
+SEARCH_EXTRA_MODES = 2
+#: the reduced search's crossings are accepted when every decision of :func:`crossings` below the flutter
+#: speed stays the same for any change of g up to GUARD times its estimated truncation effect (and of V
+#: likewise); the second-order estimate was found within a few per cent of the true effect (book,
+#: "Numerical checks"), so GUARD = 3 leaves a wide margin
+GUARD = 3.0
+
+
+def _tracked(k, eigen, lift, start, min_mac, max_points):
+    """Branches of ``eigen`` (k -> eigenvalues, vectors) followed along the decreasing grid ``k`` from the
+    ``start`` shapes by MAC of ``lift`` (vectors) -> the unit shapes compared, bisecting where a
+    step's MAC falls below ``min_mac``. Returns k, every eigenvalue and vector, and each point's column of each
+    branch (point, branch)."""
+    mu, vec = eigen(k)
+    start = start / np.linalg.norm(start, axis=0)
+    n = start.shape[1]
+    rows = np.arange(n)
+    sel, worst, kept = np.empty((0, n), dtype=int), np.empty(0), 0
+    while True:
+        shapes = lift(vec)
+        # MAC of unit vectors: the start shapes against the first point's, and every point's against the next's
+        step = np.abs(np.swapaxes(shapes[:-1], 1, 2).conj() @ shapes[1:]) ** 2
+        corr = np.abs(start.conj().T @ shapes[0]) ** 2
+        sel = np.concatenate([sel[:kept], np.empty((k.size - kept, n), dtype=int)])
+        worst = np.concatenate([worst[:kept], np.empty(k.size - kept)])
+        for j in range(kept, k.size):  # the points before the first bisection keep their branches
+            if j:
+                corr = step[j - 1][sel[j - 1]]  # rows: the shapes the branches had at the previous point
+            sel[j] = _assign(corr)
+            worst[j] = corr[rows, sel[j]].min()
+        bad = np.flatnonzero(worst[1:] < min_mac)
+        if bad.size == 0 or k.size + bad.size > max_points:
+            return k, mu, vec, sel
+        kept = bad[0] + 1
+        k_new = np.sqrt(k[bad] * k[bad + 1])
+        mu_new, vec_new = eigen(k_new)
+        order = np.argsort(-np.concatenate([k, k_new]), kind="stable")
+        k = np.concatenate([k, k_new])[order]
+        mu = np.concatenate([mu, mu_new])[order]
+        vec = np.concatenate([vec, vec_new])[order]
+
+
+def decided(grid, limit, guard=GUARD):
+    """Whether the truncation estimate of the :class:`ModalGrid` ``grid`` cannot change what :func:`crossings`
+    finds below the speed ``limit`` [m/s]: every sign of g and every comparison behind a hump holds for any
+    change of g up to ``guard`` times ``g_change``, at every point that may lie below ``limit`` (where Re mu
+    may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``))."""
+    g, u = grid.g, guard * grid.g_change
+    with np.errstate(invalid="ignore"):
+        low = ~(grid.mu.real + guard * np.abs(grid.correction) < grid.reach[:, None] / limit**2)
+        pair = low[:-1] | low[1:]
+        sure = np.isfinite(g) & (np.abs(g) > u)
+        if not np.all(sure[:-1] & sure[1:] | ~pair):
+            return False
+
+        def holds(a, b, ua, ub):  # a > b, or a < b, whatever the change
+            return np.abs(a - b) > ua + ub
+        before, here, after = g[:-2], g[1:-1], g[2:]
+        ub, uh, ua = u[:-2], u[1:-1], u[2:]
+        rising, falling = holds(before, here, ub, uh), holds(here, after, uh, ua)
+        high = holds(here, -0.05, uh, 0.0)
+        hump_sure = (rising & falling & high) | (rising & (before > here)) | (falling & (here < after)) | (high & (here <= -0.05))
+        return bool(np.all(hump_sure | ~(low[:-2] | low[1:-1] | low[2:])))
+
+
 def crossings(grid, max_speed):
     """The :class:`Crossing` s of ``grid`` below ``max_speed``, branch by branch, in grid order.
 
@@ -185,6 +267,9 @@ class FlutterSystem:
         self._Kinv_A = (self._Kinv @ self.aero.term_matrices).reshape(5, -1)
         self.b = wing.semichord
         self.cos = np.cos(wing.sweep_rad)
+        # the same on the in-vacuo modes (K-normalised): 1/omega_i^2 and the five Phi^T A_i Phi
+        self._modal_M = 1 / w2
+        self._modal_A = np.einsum("im,tij,jn->tmn", vac, self.aero.term_matrices, vac)
 
     # --- k-method -------------------------------------------------------------
     def k_matrix(self, k):
@@ -208,37 +293,53 @@ class FlutterSystem:
         ``min_mac`` allows (a frequency veering or crossing), the grid is bisected
         until every step is followed unambiguously.
         """
-        k = np.asarray(k, float)
-        mu, vec = self.k_eigen(k)
-        start = self.vacuum_shapes[:, : self.n_modes] / np.linalg.norm(self.vacuum_shapes[:, : self.n_modes], axis=0)
-        rows = np.arange(self.n_modes)
-        sel, worst, kept = np.empty((0, self.n_modes), dtype=int), np.empty(0), 0
-        while True:
-            # MAC of unit vectors: the in-vacuo shapes against the first point's, and every point's against the next's
-            step = np.abs(np.swapaxes(vec[:-1], 1, 2).conj() @ vec[1:]) ** 2
-            corr = np.abs(start.conj().T @ vec[0]) ** 2
-            sel = np.concatenate([sel[:kept], np.empty((k.size - kept, self.n_modes), dtype=int)])
-            worst = np.concatenate([worst[:kept], np.empty(k.size - kept)])
-            for j in range(kept, k.size):  # the points before the first bisection keep their branches
-                if j:
-                    corr = step[j - 1][sel[j - 1]]  # rows: the shapes the branches had at the previous point
-                sel[j] = _assign(corr)
-                worst[j] = corr[rows, sel[j]].min()
-            bad = np.flatnonzero(worst[1:] < min_mac)
-            if bad.size == 0 or k.size + bad.size > max_points:
-                break
-            kept = bad[0] + 1
-            k_new = np.sqrt(k[bad] * k[bad + 1])
-            mu_new, vec_new = self.k_eigen(k_new)
-            order = np.argsort(-np.concatenate([k, k_new]), kind="stable")
-            k = np.concatenate([k, k_new])[order]
-            mu = np.concatenate([mu, mu_new])[order]
-            vec = np.concatenate([vec, vec_new])[order]
-        shapes = np.take_along_axis(vec, sel[:, None, :], axis=2)
-        mu_b = np.take_along_axis(mu, sel, axis=1)
-        omega, g = self._k_branch(mu_b)
-        V = omega * self.b / (k[:, None] * self.cos)
-        return KGrid(k, omega, g, V, shapes)
+        k, mu, vec, sel = _tracked(np.asarray(k, float), self.k_eigen, lambda v: v, self.vacuum_shapes[:, : self.n_modes],
+                                   min_mac, max_points)
+        return self._grid(k, np.take_along_axis(mu, sel, axis=1), np.take_along_axis(vec, sel[:, None, :], axis=2))
+
+    def _grid(self, k, mu, shapes):
+        omega, g = self._k_branch(mu)
+        return KGrid(k, omega, g, omega * self.b / (k[:, None] * self.cos), shapes)
+
+    def modal_sweep(self, k, modes=None, min_mac=0.9, max_points=400):
+        """The k-method branches on the lowest in-vacuo modes, with the truncation's effect estimated (a :class:`ModalGrid`).
+
+        The eigenproblem of :meth:`k_sweep` written on all in-vacuo modes Phi (K-normalised,
+        Phi^T K Phi = I) is D(k) = diag(1/omega_i^2) + Phi^T A(k) Phi, the same eigenvalues. Its
+        leading ``modes`` x ``modes`` block D11 (default: the tracked branches and
+        :data:`SEARCH_EXTRA_MODES` more) is solved and tracked like :meth:`k_sweep` (shapes
+        compared on the reduced coordinates, Phi_1 y). For each tracked eigenpair (lambda, y, left
+        x^H, x^H y = 1) the rest of D, eliminated exactly, changes lambda to a root of
+        lambda = x^H [D11 + D12 (lambda - D22)^-1 D21] y; its first step, with D22 replaced by its
+        diagonal (the higher modes' 1/omega^2, barely coupled by the air),
+
+            delta = x^H D12 (lambda - diag D22)^-1 D21 y,
+
+        is the truncation's estimated effect: the grid holds lambda + delta, ``mu`` and ``correction`` are
+        lambda + delta and delta, ``g_change`` how much delta moved g (book, "Derivation", the reduced search).
+        """
+        m = min(self.n_modes + SEARCH_EXTRA_MODES if modes is None else modes, self._modal_M.size)
+        phi = self.vacuum_shapes[:, :m]
+        D11 = self._modal_A[:, :m, :m].reshape(5, -1)
+
+        def eigen(kk):
+            return np.linalg.eig(np.diag(self._modal_M[:m]) + (self.aero.k_weights(kk) @ D11).reshape(kk.shape + (m, m)))
+        def lift(v):  # unit shapes on the full discretization's coordinates
+            shapes = phi @ v
+            return shapes / np.linalg.norm(shapes, axis=-2, keepdims=True)
+        k, lam, V, sel = _tracked(np.asarray(k, float), eigen, lift, phi[:, : self.n_modes], min_mac, max_points)
+        y = np.take_along_axis(V, sel[:, None, :], axis=2)  # (point, mode, branch)
+        xh = np.take_along_axis(np.linalg.inv(V), sel[:, :, None], axis=1)  # left eigenvectors, x^H y = 1
+        lam = np.take_along_axis(lam, sel, axis=1)
+        W = self.aero.k_weights(k)
+        D12 = np.einsum("pt,tij->pij", W, self._modal_A[:, :m, m:])
+        D21 = np.einsum("pt,tij->pij", W, self._modal_A[:, m:, :m])
+        d22 = self._modal_M[m:] + np.einsum("pt,ti->pi", W, np.diagonal(self._modal_A[:, m:, m:], axis1=1, axis2=2))
+        z = (D21 @ y) / (lam[:, None, :] - d22[:, :, None])
+        delta = np.einsum("pbi,pij,pjb->pb", xh, D12, z)
+        reduced, grid = self._grid(k, lam, phi @ y), self._grid(k, lam + delta, phi @ y)
+        return ModalGrid(**vars(grid), modes=m, mu=lam + delta, correction=delta, g_change=np.abs(grid.g - reduced.g),
+                         reach=(self.b / (k * self.cos)) ** 2)
 
     def _branch(self, ref, last=None, follow=True):
         """g(k) on the branch resembling ``ref``: a function returning omega, g, shape and mu at k. With
@@ -284,22 +385,42 @@ class FlutterSystem:
         k_max = 60 * w[-1] * self.b / (max_speed * self.cos)
         return np.geomspace(k_max, k_min, points)
 
-    def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None):
+    def flutter(self, max_speed=1000.0, points=24, pk_check=True, branch=None, search="reduced"):
         """Lowest speed at which a branch goes from stable (g < 0) to unstable, below ``max_speed``.
 
         Every branch is stable as V -> 0, so the lowest-speed neutral point (g = 0)
         of any branch is the onset of flutter, whichever way g and V run there (near
         flutter V(k) often turns back, so the sign of dg/dV along a k-branch is no
-        guide). Crossings on the k-grid are refined by Brent's method; interior
-        maxima of g just below zero are maximised first so that a hump mode unstable
-        only between two grid points is caught. ``branch`` (1-based): the onset of that branch alone.
+        guide). Crossings on the k-grid are refined by Brent's method on the full
+        discretization; interior maxima of g just below zero are maximised first so that
+        a hump mode unstable only between two grid points is caught. ``branch`` (1-based):
+        the onset of that branch alone.
+
+        ``search``: "full" tracks the k-grid on the full discretization; "reduced" (default)
+        on its lowest in-vacuo modes (:meth:`modal_sweep`), and keeps the result only when the
+        truncation estimate cannot change any crossing below it (:func:`decided`); otherwise
+        the full search is run. Either way the point is refined on the full discretization.
         """
+        if search not in ("reduced", "full"):
+            raise ValueError(f"search: 'reduced' or 'full' (got {search!r})")
         if self.flow.density == 0:
             return FlutterPoint(max_speed=max_speed)
-        grid = self.k_sweep(self.k_grid(max_speed, points))
+        k, spent = self.k_grid(max_speed, points), 0
+        if search == "reduced" and self._modal_M.size > self.n_modes + SEARCH_EXTRA_MODES:
+            grid = self.modal_sweep(k)
+            best, shape, evaluations, lost = self._refine(grid, max_speed, branch)
+            if not lost and decided(grid, max_speed if best is None else best.speed):
+                return self._finish(best, shape, evaluations + grid.k.size, max_speed, pk_check, "reduced")
+            spent = evaluations + grid.k.size
+        grid = self.k_sweep(k)
+        best, shape, evaluations, _ = self._refine(grid, max_speed, branch)
+        return self._finish(best, shape, spent + evaluations + grid.k.size, max_speed, pk_check, "full")
+
+    def _refine(self, grid, max_speed, branch):
+        """The lowest neutral point of the crossings of ``grid``, refined on the full discretization: the point (or
+        None), its shape, the eigenproblems spent, and whether a sign change of the grid was not found there."""
         candidates = [c for c in crossings(grid, max_speed) if branch is None or c.branch == branch - 1]
-        evaluations = grid.k.size
-        best = None
+        evaluations, best, shape, lost = 0, None, None, False
         for c in sorted(candidates, key=lambda c: c.speed):
             if best is not None and c.speed > best.speed:
                 break
@@ -312,17 +433,21 @@ class FlutterSystem:
             root = self._k_root(k_lo, k_hi, c.shape)
             evaluations += root.evaluations
             if not root.found:
+                lost = lost or c.kind == "root"
                 continue
             vf = root.omega * self.b / (root.k * self.cos)
             if vf <= max_speed and (best is None or vf < best.speed):
                 best, shape = FlutterPoint(max_speed=max_speed, speed=float(vf), angular_frequency=float(root.omega),
                                            reduced_frequency=float(root.k), mode=int(c.branch + 1)), root.shape
+        return best, shape, evaluations, lost
+
+    def _finish(self, best, shape, evaluations, max_speed, pk_check, search):
         if best is None:
-            return FlutterPoint(max_speed=max_speed, evaluations=evaluations)
+            return FlutterPoint(max_speed=max_speed, evaluations=evaluations, search=search)
         if pk_check:
             pk_speed, pk_omega = self.pk_flutter(best.speed, best.angular_frequency, shape)
             best = replace(best, pk_speed=pk_speed, pk_angular_frequency=pk_omega)
-        return replace(best, evaluations=evaluations)
+        return replace(best, evaluations=evaluations, search=search)
 
     def neutral_shape(self, point):
         """Shape of the k-method eigenvalue closest to the neutral one, 1 / omega^2, at ``point``'s k."""

@@ -32,7 +32,10 @@ class FlutterPoint:
         The same point found by the p-k method on the same matrices [m/s, rad/s]: a consistency check,
         None when it was not run or p-k found no neutral point within 2 % of ``speed``.
     evaluations : int
-        Whole eigenproblems the k-method search solved.
+        Whole eigenproblems the k-method search solved (of the reduced search's size or the full one).
+    search : str or None
+        Which global search decided the critical crossing: "reduced" (on the lowest in-vacuo modes, its
+        guard satisfied) or "full"; None when the point was refined from a nearby one's.
     """
 
     max_speed: float
@@ -43,6 +46,7 @@ class FlutterPoint:
     pk_speed: Optional[float] = None
     pk_angular_frequency: Optional[float] = None
     evaluations: int = 0
+    search: Optional[str] = None
 
     @property
     def found(self):

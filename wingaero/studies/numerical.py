@@ -10,6 +10,7 @@ from ..aerodynamics import Flow, theodorsen
 from ..convergence import analysis, certified_analysis
 from ..datasets import finalize
 from ..flutter import FlutterSystem
+from ..cases import assign, load_case, parse_case, read_case_data
 from ..galerkin import Discretization, GalerkinModel, field_bases
 from ..paper import load_paper_case
 from ..results import FLUTTER_ERRORS
@@ -150,3 +151,93 @@ def numerical_checks(fast=False, engine=None, case=None):
                     "Convergence and conditioning of the paper wing's Galerkin solution against the number of terms "
                     "(Legendre and monomial bases), the store case's two layouts, the swept apparent-mass variants "
                     "and the rational Theodorsen function against the exact one.")
+
+
+#: the store of the plate wing in the speed benchmarks and the reduced search's check: 10 % of the wing's mass at
+#: the tip, its centre of gravity 0.4 semichords ahead of the elastic axis
+PLATE_TIP_STORE = {"position": 1.0, "mass_ratio": 0.1, "cg_offset": -0.4, "radius_of_gyration": 0.25}
+
+
+def plate_with_tip_store(ply_angle=30.0):
+    """The packaged graphite-epoxy plate wing's case data with :data:`PLATE_TIP_STORE` at ply angle [deg]."""
+    data = assign(read_case_data("graphite-epoxy-plate"), "section.plies.0.angle", float(ply_angle))
+    data["stores"] = [dict(PLATE_TIP_STORE)]
+    return data
+
+
+def _reduced_search_wings():
+    paper = load_paper_case()
+    wings = [(f"{name} (packaged)", load_case(name)) for name in ("goland", "graphite-epoxy-plate", "hollowell-plate")]
+    wings = [(label, (c.wing, c.flow, c.max_speed)) for label, c in wings]
+    wings += [(f"plate, 10 % tip store, ply {phi:g}°", (c.wing, c.flow, c.max_speed))
+              for phi in (-60.0, -30.0, 0.0, 30.0, 60.0) for c in [parse_case(plate_with_tip_store(phi))]]
+    wings += [(f"paper wing, {conf}, φ = {phi:g}°, Λ = {sweep:g}°", (paper.wing(phi, sweep, conf), paper.flow, paper.max_speed))
+              for phi, sweep, conf in ((30.0, 0.0, "clean"), (30.0, 30.0, "tip store"), (-30.0, 0.0, "wing and tip stores"))]
+    return wings
+
+
+#: MAC at which a full eigenvector stands for a reduced branch in :func:`reduced_search_check`
+MATCHED = 0.9
+
+
+def reduced_search_check(terms=8, modes=None):
+    """The reduced global search's truncation estimate against the truncation's true effect, on a few wings.
+
+    On each wing, at ``terms`` polynomial terms per field (the first level of the certification), the
+    k-method grid of the reduced search (:meth:`wingaero.flutter.FlutterSystem.modal_sweep`, ``modes`` in-vacuo
+    modes, its default by default) is compared point by point with the whole eigenproblem at the same k: for each
+    branch, the eigenvalue of the full discretization whose shape best matches the branch's, where it matches
+    by a MAC of at least :data:`MATCHED` (elsewhere the branch is not represented on the modes and the point is
+    left out of the comparison, and counted).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``sample`` (every grid point and branch below the search limit, ``wing`` its label): ``true_change``,
+        the truncation's effect on g (uncorrected reduced g against the full one), ``estimate`` (the second-order
+        estimate of it), ``remaining`` (the corrected g against the full one), ``below_flutter`` (the point's
+        speed is below the full search's flutter speed) [-]. Over ``wing``: the flutter speed of the full and of the
+        reduced search [m/s] (NaN: none), their branches, whether the guard accepted the reduced search, the
+        modes and unknowns.
+    """
+    samples, rows = [], []
+    for label, (wing, flow, max_speed) in _reduced_search_wings():
+        system = FlutterSystem(wing, flow, Discretization(terms))
+        grid = system.modal_sweep(system.k_grid(max_speed), modes)
+        mu, vec = system.k_eigen(grid.k)
+        mac = np.abs(np.swapaxes(vec, 1, 2).conj() @ grid.shapes) ** 2 / np.linalg.norm(grid.shapes, axis=1, keepdims=True) ** 2
+        best = np.argmax(mac, axis=1)  # (point, branch)
+        matched = np.take_along_axis(mac, best[:, None, :], axis=1)[:, 0] >= MATCHED
+        omega, g_full = system._k_branch(np.take_along_axis(mu, best, axis=1))
+        speed = omega * system.b / (grid.k[:, None] * system.cos)
+        full = system.flutter(max_speed, pk_check=False, search="full")
+        reduced = system.flutter(max_speed, pk_check=False)
+        g_reduced = system._k_branch(grid.mu - grid.correction)[1]
+        below = np.isfinite(speed) & (speed <= max_speed) & np.isfinite(grid.g)
+        keep = below & matched
+        limit = full.speed if full.found else max_speed
+        for j, b in zip(*np.nonzero(keep)):
+            samples.append((label, abs(g_reduced[j, b] - g_full[j, b]), grid.g_change[j, b], abs(grid.g[j, b] - g_full[j, b]),
+                            speed[j, b] <= limit))
+        rows.append((label, full.speed, reduced.speed, full.mode, reduced.mode, reduced.search == "reduced",
+                     grid.modes, system.K.shape[0], int(np.sum(below & ~matched))))
+    s = list(zip(*samples))
+    r = list(zip(*rows))
+
+    def number(x):
+        return np.array([np.nan if v is None else v for v in x], float)
+    return xr.Dataset(
+        {"true_change": ("sample", np.array(s[1]), {"units": "1", "long_name": "truncation's effect on g (reduced against full)"}),
+         "estimate": ("sample", np.array(s[2]), {"units": "1", "long_name": "second-order estimate of the truncation's effect on g"}),
+         "remaining": ("sample", np.array(s[3]), {"units": "1", "long_name": "corrected reduced g against the full g"}),
+         "below_flutter": ("sample", np.array(s[4], bool), {"long_name": "the point lies below the full search's flutter speed"}),
+         "full_flutter_speed": ("wing", number(r[1]), {"units": "m s-1", "long_name": "flutter speed, full search"}),
+         "reduced_flutter_speed": ("wing", number(r[2]), {"units": "m s-1", "long_name": "flutter speed, reduced search"}),
+         "full_mode": ("wing", number(r[3]), {"units": "1", "long_name": "critical branch, full search"}),
+         "reduced_mode": ("wing", number(r[4]), {"units": "1", "long_name": "critical branch, reduced search"}),
+         "accepted": ("wing", np.array(r[5], bool), {"long_name": "the guard accepted the reduced search"}),
+         "modes": ("wing", np.array(r[6]), {"units": "1", "long_name": "in-vacuo modes of the reduced search"}),
+         "unknowns": ("wing", np.array(r[7]), {"units": "1", "long_name": "unknowns of the full discretization"}),
+         "unmatched": ("wing", np.array(r[8]), {"units": "1", "long_name": "grid points below the search limit whose "
+                                                "branch no full eigenvector matches by MAC >= 0.9 (left out)"})},
+        coords={"wing": ("wing", list(r[0])), "sample_wing": ("sample", list(s[0]))})
