@@ -267,9 +267,7 @@ class FlutterSystem:
         self._Kinv_A = (self._Kinv @ self.aero.term_matrices).reshape(5, -1)
         self.b = wing.semichord
         self.cos = np.cos(wing.sweep_rad)
-        # the same on the in-vacuo modes (K-normalised): 1/omega_i^2 and the five Phi^T A_i Phi
-        self._modal_M = 1 / w2
-        self._modal_A = np.einsum("im,tij,jn->tmn", vac, self.aero.term_matrices, vac)
+        self._modal_M = 1 / w2  # K^-1 M on the in-vacuo modes (K-normalised): 1/omega_i^2
 
     # --- k-method -------------------------------------------------------------
     def k_matrix(self, k):
@@ -320,6 +318,8 @@ class FlutterSystem:
         """
         m = min(self.n_modes + SEARCH_EXTRA_MODES if modes is None else modes, self._modal_M.size)
         phi = self.vacuum_shapes[:, :m]
+        if not hasattr(self, "_modal_A"):  # the five Phi^T A_i Phi, once a system (only a global search needs them)
+            self._modal_A = self.vacuum_shapes.T @ self.aero.term_matrices @ self.vacuum_shapes
         D11 = self._modal_A[:, :m, :m].reshape(5, -1)
 
         def eigen(kk):
