@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from .atmosphere import equivalent_airspeed
-from .convergence import certified_analysis, matched_point
+from .convergence import certified_analysis, continued, matched_point
 from .galerkin import element_breaks
 from .modes import system_labels
 from .results import CertifiedAnalysis
@@ -154,14 +154,17 @@ class CaseAnalysis:
         return out
 
 
-def analyze_wing(case, wing, frequencies=8):
-    """The :class:`WingAnalysis` of one wing of ``case``, certified to the case's ``solution.tolerance``."""
-    r = certified_analysis(wing, case.flow, case.max_speed, count=frequencies, discretization=case.discretization,
+def analyze_wing(case, wing, frequencies=8, start=None):
+    """The :class:`WingAnalysis` of one wing of ``case``, certified to the case's ``solution.tolerance``; ``start``: a
+    neighbouring wing's :class:`WingAnalysis`, whose discretization the refinement starts from
+    (:func:`wingaero.convergence.continued`; not with fixed ``solution.terms``)."""
+    disc = case.discretization if case.fixed_terms or start is None else continued(case.discretization, start.certified)
+    r = certified_analysis(wing, case.flow, case.max_speed, count=frequencies, discretization=disc,
                            tolerance=case.tolerance, fixed=case.fixed_terms)
     if case.air.compressibility == "prandtl-glauert":
         def matched(kind):
             return matched_point(wing, case.flow, case.max_speed, case.air.speed_of_sound, kind, r, count=frequencies,
-                                 discretization=case.discretization, tolerance=case.tolerance, fixed=case.fixed_terms)
+                                 discretization=disc, tolerance=case.tolerance, fixed=case.fixed_terms)
         divergence, r = matched("divergence"), matched("flutter")
         r = replace(r, divergence=divergence.divergence,
                     error=replace(r.error, divergence_speed=divergence.error.divergence_speed,
@@ -175,7 +178,7 @@ def analyze_wing(case, wing, frequencies=8):
     return WingAnalysis(certified=r, mode_labels=tuple(labels), case=case, breaks=tuple(float(x) for x in breaks))
 
 
-def analyze(case, frequencies=8):
+def analyze(case, frequencies=8, start=None):
     """The certified analysis of a case (SI; speeds are free-stream V).
 
     Unless the case fixes ``solution.terms``, the discretization is refined until two
@@ -188,14 +191,21 @@ def analyze(case, frequencies=8):
         From :func:`wingaero.cases.load_case` or :func:`~wingaero.cases.parse_case`.
     frequencies : int
         Natural frequencies reported per wing.
+    start : CaseAnalysis, optional
+        The analysis of a neighbouring case (the previous point of a sweep): each wing's refinement
+        starts from the discretization certified there, configuration by configuration
+        (:func:`wingaero.convergence.continued`). The results are certified alike, but may come from a
+        discretization one level finer than without ``start``.
 
     Returns
     -------
     CaseAnalysis
         ``to_json()`` is what ``wingaero analyze --json`` prints.
     """
-    configurations = {name: analyze_wing(case, wing, frequencies) for name, wing in case.configurations}
-    return CaseAnalysis(title=case.title, wing=analyze_wing(case, case.wing, frequencies), configurations=configurations)
+    before = {} if start is None else start.configurations
+    configurations = {name: analyze_wing(case, wing, frequencies, before.get(name)) for name, wing in case.configurations}
+    return CaseAnalysis(title=case.title, wing=analyze_wing(case, case.wing, frequencies, start and start.wing),
+                        configurations=configurations)
 
 
 def _flutter_flow(case, result):

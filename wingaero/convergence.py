@@ -114,6 +114,25 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
         disc, level = finer, finer_level
 
 
+def continued(discretization, previous):
+    """Where the refinement of a wing near an already certified one starts (continuation along a sweep).
+
+    ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
+    refinement starts ``STEP`` terms below the discretization certified there, so that its first two levels
+    are the two it most likely needs, and never below ``discretization`` (default ``START_TERMS`` terms, the
+    element layout). The result is certified as any other: two successive discretizations agree within the
+    tolerance; it may be one level finer than a refinement from ``START_TERMS`` would have stopped at.
+
+    Returns
+    -------
+    wingaero.galerkin.Discretization
+    """
+    disc = discretization or Discretization(START_TERMS)
+    if previous is None:
+        return disc
+    return disc.with_terms(max(disc.terms, previous.discretization.terms - STEP))
+
+
 def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, near=None):
     """Natural frequencies, divergence and flutter of one wing at one discretization (a :class:`Level`).
 

@@ -95,15 +95,33 @@ def dimension(key):
     return re.sub(r"\W", "_", key)
 
 
-def _point(args):
-    """``analyze`` of one grid point (a top-level function, for the process pool), and with ``keys`` the
-    flutter point's derivatives with respect to them (:func:`wingaero.derivatives.flutter_derivatives`)."""
-    data, frequencies, keys = args
-    case = parse_case(data)
-    out = analyze(case, frequencies).to_json()  # what `wingaero analyze --json` prints: light to send between processes
-    if keys:
-        names = [n for n, _ in case.configurations] or [None]
-        out["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}
+#: consecutive grid points (in C order) one worker analyses in turn, each refinement starting from the
+#: discretization certified at the point before (:func:`wingaero.convergence.continued`); the first point of a
+#: block starts afresh. The blocks are fixed by the grid alone, so a dataset does not depend on how many
+#: processes or workers run it, nor on a worker dying (its blocks are recomputed whole, elsewhere)
+BLOCK = 8
+
+
+def blocks(items, size=BLOCK):
+    """``items`` cut into consecutive runs of ``size`` (the last may be shorter)."""
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def _block(args):
+    """``analyze`` of consecutive grid points (a top-level function, for the process pool), each continued from the one
+    before when ``continuation``, and with ``keys`` the flutter point's derivatives with respect to them
+    (:func:`wingaero.derivatives.flutter_derivatives`)."""
+    cases, frequencies, keys, continuation = args
+    out, before = [], None
+    for data in cases:
+        case = parse_case(data)
+        result = analyze(case, frequencies, start=before if continuation else None)
+        point = result.to_json()  # what `wingaero analyze --json` prints: light to send between processes
+        if keys:
+            names = [n for n, _ in case.configurations] or [None]
+            point["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}
+        out.append(point)
+        before = result
     return out
 
 
@@ -126,7 +144,7 @@ def grid_cases(data, varies):
     return cases
 
 
-def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
+def sweep(data, varies, engine=None, frequencies=3, sensitivities=False, continuation=True):
     """The results of :func:`wingaero.cases.analyze` over a grid of case-file numbers.
 
     Parameters
@@ -144,6 +162,10 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
     sensitivities : bool
         Add the flutter speed's and frequency's derivatives with respect to every varied key
         at every point (:func:`wingaero.derivatives.flutter_derivatives`).
+    continuation : bool
+        Start each point's refinement from the discretization certified at the point before, within
+        fixed blocks of :data:`BLOCK` points (False: every point from ``START_TERMS``). Either way every
+        number is certified to ``solution.tolerance``; the two differ by less than that.
 
     Returns
     -------
@@ -162,7 +184,8 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False):
     """
     cases = grid_cases(data, varies)
     keys = [k for k, _ in varies] if sensitivities else None
-    results = (engine or Engine()).map(_point, [(c, frequencies, keys) for c in cases], "sweep")
+    results = [r for block in (engine or Engine()).map(_block, [(b, frequencies, keys, continuation) for b in blocks(cases)],
+                                                        "sweep") for r in block]
     shape = tuple(v.size for _, v in varies)
     dims = tuple(dimension(k) for k, _ in varies)
     names = list(results[0].get("configurations", {}))

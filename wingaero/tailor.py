@@ -24,11 +24,11 @@ import xarray as xr
 
 from .analysis import analyze
 from .cases import CaseError, assign, parse_case
-from .convergence import DEFAULT_TOLERANCE, certified_analysis
+from .convergence import DEFAULT_TOLERANCE, certified_analysis, continued
 from .derivatives import flutter_derivatives
 from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
-from .sweep import UNITS, dimension, grid_cases, numeric_keys
+from .sweep import UNITS, blocks, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
 MAP_POINTS = {1: 37, 2: 19, 3: 8}
@@ -101,11 +101,14 @@ def critical_index(margins):
     return np.argmax(margins <= low + TIE * np.abs(low), axis=-1)
 
 
-def _speeds(data, keys, x, quantities=("divergence", "flutter")):
-    """Certified divergence and flutter of every configuration at design ``x``: {name: CertifiedAnalysis}."""
+def _speeds(data, keys, x, quantities=("divergence", "flutter"), start=None):
+    """Certified divergence and flutter of every configuration at design ``x``: {name: CertifiedAnalysis}; ``start``:
+    a neighbouring design's, whose discretizations the refinements start from (:func:`wingaero.convergence.continued`)."""
     case = parse_case(with_design(data, keys, x))
     wings = list(case.configurations) or [(None, case.wing)]
+    start = start or {}
     return case, {name: certified_analysis(wing, case.flow, case.max_speed, quantities,
+                                           discretization=continued(None, start.get(name)),
                                            tolerance=case.tolerance, pk_check=False, warn=False)
                   for name, wing in wings}
 
@@ -182,19 +185,27 @@ def refine(data, keys, bounds, x0, radius, iterations=10, moves=4):
     return x
 
 
-def _design_point(data):
-    """Certified V_F, V_D and critical branch of every configuration of one design (for the process pool)."""
-    case, results = _speeds(data, [], [])
-    return {"case" if name is None else name: {
-        "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
-        "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
-        for name, r in results.items()}
+def _design_block(args):
+    """Certified V_F, V_D and critical branch of every configuration of consecutive designs (for the process pool),
+    each continued from the design before when ``continuation`` (as :func:`wingaero.sweep.sweep` does)."""
+    cases, continuation = args
+    out, before = [], None
+    for data in cases:
+        case, results = _speeds(data, [], [], start=before if continuation else None)
+        out.append({"case" if name is None else name: {
+            "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
+            "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
+            for name, r in results.items()})
+        before = results
+    return out
 
 
-def design_map(data, varies, engine=None):
-    """V_F, V_D, the critical branch and the margins of every configuration over a grid of designs."""
+def design_map(data, varies, engine=None, continuation=True):
+    """V_F, V_D, the critical branch and the margins of every configuration over a grid of designs; with
+    ``continuation``, each design's refinement starts from its neighbour's in fixed blocks (:func:`wingaero.sweep.sweep`)."""
     cases = grid_cases(data, varies)
-    points = (engine or Engine()).map(_design_point, cases, "designs")
+    points = [p for block in (engine or Engine()).map(_design_block, [(b, continuation) for b in blocks(cases)], "designs")
+              for p in block]
     names = list(points[0])
     shape = tuple(v.size for _, v in varies) + (len(names),)
     dims = tuple(dimension(k) for k, _ in varies) + ("configuration",)

@@ -1,0 +1,98 @@
+"""Continuation along sweeps: each point's refinement starts from its neighbour's discretization, in fixed blocks,
+so that results stay certified and do not depend on how the points are split between processes or workers."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from wingaero.analysis import analyze
+from wingaero.cases import parse_case
+from wingaero.convergence import DEFAULT_TOLERANCE, START_TERMS, STEP, continued
+from wingaero.engine import Engine
+from wingaero.galerkin import Discretization
+from wingaero.studies.numerical import plate_with_tip_store
+from wingaero.sweep import BLOCK, blocks, parse_vary, sweep
+from wingaero.tailor import design_map
+
+QUANTITIES = ("flutter_speed", "flutter_frequency", "divergence_speed", "natural_frequency")
+
+
+@pytest.fixture(scope="module")
+def plate():
+    data = plate_with_tip_store()
+    return data, [parse_vary("section.plies.0.angle=-90:90:10", data)]
+
+
+@pytest.fixture(scope="module")
+def continued_sweep(plate):
+    return sweep(*plate, Engine(1))
+
+
+def test_blocks_are_fixed_by_the_grid():
+    items = list(range(2 * BLOCK + 3))
+    assert [len(b) for b in blocks(items)] == [BLOCK, BLOCK, 3]
+    assert sum(blocks(items), []) == items
+
+
+def test_a_continued_refinement_starts_one_step_below_its_neighbours_level():
+    case = parse_case(plate_with_tip_store(20.0))
+    neighbour = analyze(case).wing.certified
+    assert continued(None, None).terms == START_TERMS
+    assert continued(None, neighbour).terms == max(START_TERMS, neighbour.discretization.terms - STEP)
+    assert continued(Discretization(30), neighbour).terms == 30  # never below the case's own start
+
+
+def test_a_continued_sweep_is_certified_and_agrees_with_fresh_points(plate, continued_sweep):
+    """Both are certified to the tolerance, so they may differ by about that (measured: 1.1e-8 at most on a
+    37-point sweep of this wing); the branches and where there is no flutter are the same."""
+    fresh = sweep(*plate, Engine(1), continuation=False)
+    assert bool(continued_sweep.discretization_converged.all())
+    np.testing.assert_array_equal(continued_sweep.flutter_mode.values, fresh.flutter_mode.values)
+    for name in QUANTITIES:
+        np.testing.assert_allclose(continued_sweep[name].values, fresh[name].values, rtol=2 * DEFAULT_TOLERANCE)
+    # the continuation is taken: somewhere a point starts above START_TERMS and so reports a finer level
+    assert np.any(continued_sweep.discretization_terms.values != fresh.discretization_terms.values)
+
+
+def test_the_dataset_does_not_depend_on_the_number_of_processes(plate, continued_sweep):
+    two = sweep(*plate, Engine(2))
+    for name in (*QUANTITIES, "flutter_mode", "discretization_terms", "discretization_error"):
+        np.testing.assert_array_equal(two[name].values, continued_sweep[name].values)
+
+
+def test_a_tailoring_map_continues_alike():
+    data = plate_with_tip_store()
+    varies = [parse_vary("section.plies.0.angle=-60:60:20", data)]
+    one, two = design_map(data, varies, Engine(1)), design_map(data, varies, Engine(2))
+    fresh = design_map(data, varies, Engine(1), continuation=False)
+    np.testing.assert_array_equal(one.margin.values, two.margin.values)
+    np.testing.assert_allclose(one.margin.values, fresh.margin.values, rtol=2 * DEFAULT_TOLERANCE)
+    np.testing.assert_array_equal(one.flutter_mode.values, fresh.flutter_mode.values)
+
+
+def test_a_dask_worker_killed_in_the_middle_of_a_sweep(plate, continued_sweep):
+    """One of two workers is killed (SIGKILL) while it runs a block; the scheduler runs that block again on a
+    worker that lives, and the dataset is the one-process dataset, bit for bit."""
+    distributed = pytest.importorskip("distributed")
+    data, varies = plate
+    result, killed = {}, {}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        pids = client.run(os.getpid)
+        run = threading.Thread(target=lambda: result.update(ds=sweep(data, varies, Engine(client=client))))
+        run.start()
+        deadline = time.time() + 120
+        while not killed and time.time() < deadline and run.is_alive():
+            busy = [w for w, tasks in client.processing().items() if tasks and w in pids]
+            if busy:
+                os.kill(pids[busy[0]], signal.SIGKILL)
+                killed["worker"] = busy[0]
+            time.sleep(0.01)
+        still_running = run.is_alive()
+        run.join(timeout=300)
+    assert killed and still_running, "no worker was killed while the sweep ran"
+    for name in (*QUANTITIES, "flutter_mode", "discretization_terms"):
+        np.testing.assert_array_equal(result["ds"][name].values, continued_sweep[name].values)
