@@ -113,3 +113,25 @@ def test_a_bad_search_name_is_refused():
     system, max_speed = _plate()
     with pytest.raises(ValueError, match="search"):
         system.flutter(max_speed, search="modal")
+
+
+def test_a_branch_swap_at_a_coalescence_sends_it_to_the_full_search():
+    """The two-ply paper-wing laminate (-70°, 10°) with the tip store: branches 2 and 3 coalesce at flutter, and
+    the step across the coalescence assigns them by MAC margins of 3e-3 (full) and 3e-4 (on the modes), with
+    opposite outcomes: the same flutter speed would be labelled branch 3 on the modes and 2 on the full
+    discretization. The guard sees the toss-up and the full search labels it."""
+    from wingaero.cases import read_case_data
+    from wingaero.studies.tailoring import CASE_FILE, laminate
+    from wingaero.tailor import with_design
+    sign = -1.0 if load_paper_case().ply_angle_sense == "clockwise" else 1.0
+    data = with_design(laminate(read_case_data(CASE_FILE), 2), ["section.plies.0.angle", "section.plies.1.angle"],
+                       [sign * -70.0, sign * 10.0])
+    case = parse_case(data)
+    system = FlutterSystem(dict(case.configurations)["tip store"], case.flow, Discretization(8))
+    full = system.flutter(case.max_speed, pk_check=False, search="full")
+    grid = system.modal_sweep(system.k_grid(case.max_speed))
+    unguarded, _, _, _ = system._refine(grid, case.max_speed, None)
+    assert unguarded.speed == pytest.approx(full.speed, rel=1e-10) and unguarded.mode != full.mode
+    assert not decided(grid, full.speed)
+    point = system.flutter(case.max_speed, pk_check=False)
+    assert point.search == "full" and point.mode == full.mode == 2

@@ -106,14 +106,15 @@ class ModalGrid(KGrid):
     modes, its ``omega``, ``g`` and ``speed`` from the eigenvalues ``mu`` = (1 + i g) / omega^2 [s^2] corrected by the
     truncation estimate; ``correction`` [s^2] and ``g_change`` [-] (point, branch): that correction of mu and how
     much it moved g, the estimate of the truncation's effect; ``reach`` (point,): (b / (k cos Lambda))^2 [m^2], so that a
-    branch is at V [m/s] where Re mu = reach / V^2. ``shapes`` are on the reduced coordinates of the full
-    discretization."""
+    branch is at V [m/s] where Re mu = reach / V^2; ``assignment_margin`` (point, branch): how clearly each branch was
+    told apart from the others there (:func:`_assignment_margins`). ``shapes`` are on the reduced coordinates of the full discretization."""
 
     modes: int
     mu: np.ndarray
     correction: np.ndarray
     g_change: np.ndarray
     reach: np.ndarray
+    assignment_margin: np.ndarray
 
 
 #: in-vacuo modes of the reduced global search beyond the tracked branches (:meth:`FlutterSystem.modal_sweep`)
@@ -123,6 +124,11 @@ SEARCH_EXTRA_MODES = 2
 #: likewise); the second-order estimate was found within a few per cent of the true effect (book,
 #: "Numerical checks"), so GUARD = 3 leaves a wide margin
 GUARD = 3.0
+
+
+#: the reduced search's branch assignments are accepted where they beat any other by at least this much MAC
+#: (:func:`_assignment_margins`); near a coalescence the choice is a toss-up that the modes' truncation can turn
+ASSIGNMENT_MARGIN = 0.05
 
 
 def _tracked(k, eigen, lift, start, min_mac, max_points):
@@ -159,15 +165,41 @@ def _tracked(k, eigen, lift, start, min_mac, max_points):
         vec = np.concatenate([vec, vec_new])[order]
 
 
+def _assignment_margins(start, shapes, sel):
+    """How clearly each point's branch assignment of :func:`_tracked` was made, branch by branch (point, branch):
+    the least MAC that swapping the branch with another, or putting an unassigned eigenvector in its place, would
+    lose against the assignment made. Small where branches coalesce (flutter is one) and either choice is about
+    as good."""
+    start = start / np.linalg.norm(start, axis=0)
+    n = sel.shape[1]
+    out = np.empty(sel.shape)
+    for j in range(sel.shape[0]):
+        before = start if j == 0 else shapes[j - 1][:, sel[j - 1]]
+        corr = np.abs(before.conj().T @ shapes[j]) ** 2  # (branch, eigenvector)
+        chosen = corr[:, sel[j]]
+        d = np.diag(chosen)
+        swap = d[:, None] + d[None, :] - chosen - chosen.T + np.diag(np.full(n, np.inf))
+        free = np.delete(corr, sel[j], axis=1)
+        out[j] = np.minimum(swap.min(axis=1), d - free.max(axis=1) if free.shape[1] else np.inf)
+    return out
+
+
 def decided(grid, limit, guard=GUARD):
     """Whether the truncation estimate of the :class:`ModalGrid` ``grid`` cannot change what :func:`crossings`
     finds below the speed ``limit`` [m/s]: every sign of g and every comparison behind a hump holds for any
     change of g up to ``guard`` times ``g_change``, at every point that may lie below ``limit`` (where Re mu
-    may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``))."""
+    may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``)), and every
+    branch with a crossing below ``limit`` was assigned there by at least :data:`ASSIGNMENT_MARGIN`."""
     g, u = grid.g, guard * grid.g_change
     with np.errstate(invalid="ignore"):
         low = ~(grid.mu.real + guard * np.abs(grid.correction) < grid.reach[:, None] / limit**2)
         pair = low[:-1] | low[1:]
+        # an assignment the truncation could tip (coalescing branches) may give a crossing another label: the
+        # branches with a crossing below the limit must have been told apart clearly wherever they may lie below it
+        crossing = np.isin(np.arange(g.shape[1]), [c.branch for c in crossings(grid, limit)])
+        steps = np.vstack([low[:1], low[:-1] | low[1:]])
+        if np.any(steps[:, crossing] & ~(grid.assignment_margin[:, crossing] > ASSIGNMENT_MARGIN)):
+            return False
         sure = np.isfinite(g) & (np.abs(g) > u)
         if not np.all(sure[:-1] & sure[1:] | ~pair):
             return False
@@ -328,6 +360,7 @@ class FlutterSystem:
             shapes = phi @ v
             return shapes / np.linalg.norm(shapes, axis=-2, keepdims=True)
         k, lam, V, sel = _tracked(np.asarray(k, float), eigen, lift, phi[:, : self.n_modes], min_mac, max_points)
+        margin = _assignment_margins(phi[:, : self.n_modes], lift(V), sel)
         y = np.take_along_axis(V, sel[:, None, :], axis=2)  # (point, mode, branch)
         xh = np.take_along_axis(np.linalg.inv(V), sel[:, :, None], axis=1)  # left eigenvectors, x^H y = 1
         lam = np.take_along_axis(lam, sel, axis=1)
@@ -339,7 +372,7 @@ class FlutterSystem:
         delta = np.einsum("pbi,pij,pjb->pb", xh, D12, z)
         reduced, grid = self._grid(k, lam, phi @ y), self._grid(k, lam + delta, phi @ y)
         return ModalGrid(**vars(grid), modes=m, mu=lam + delta, correction=delta, g_change=np.abs(grid.g - reduced.g),
-                         reach=(self.b / (k * self.cos)) ** 2)
+                         reach=(self.b / (k * self.cos)) ** 2, assignment_margin=margin)
 
     def _branch(self, ref, last=None, follow=True):
         """g(k) on the branch resembling ``ref``: a function returning omega, g, shape and mu at k. With
