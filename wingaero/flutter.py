@@ -140,19 +140,25 @@ def _tracked(k, eigen, lift, start, min_mac, max_points):
     start = start / np.linalg.norm(start, axis=0)
     n = start.shape[1]
     rows = np.arange(n)
-    sel, worst, kept = np.empty((0, n), dtype=int), np.empty(0), 0
+    sel, kept = np.empty((0, n), dtype=int), 0
     while True:
         shapes = lift(vec)
         # MAC of unit vectors: the start shapes against the first point's, and every point's against the next's
         step = np.abs(np.swapaxes(shapes[:-1], 1, 2).conj() @ shapes[1:]) ** 2
         corr = np.abs(start.conj().T @ shapes[0]) ** 2
         sel = np.concatenate([sel[:kept], np.empty((k.size - kept, n), dtype=int)])
-        worst = np.concatenate([worst[:kept], np.empty(k.size - kept)])
-        for j in range(kept, k.size):  # the points before the first bisection keep their branches
-            if j:
-                corr = step[j - 1][sel[j - 1]]  # rows: the shapes the branches had at the previous point
-            sel[j] = _assign(corr)
-            worst[j] = corr[rows, sel[j]].min()
+        if kept == 0:
+            sel[0] = _assign(corr)
+        # each eigenvector's best match at the next point: where the branches' best matches are distinct that is
+        # _assign's choice, without a call (the points before the first bisection keep their branches)
+        best = np.argmax(step, axis=2).tolist()
+        chain = sel[:max(kept, 1)].tolist()
+        for j in range(max(kept, 1), k.size):
+            choice = [best[j - 1][c] for c in chain[-1]]
+            chain.append(choice if len(set(choice)) == n else _assign(step[j - 1][chain[-1]]).tolist())
+        sel = np.array(chain, dtype=int).reshape(k.size, n)
+        worst = np.concatenate([[corr[rows, sel[0]].min()],
+                                step[np.arange(k.size - 1)[:, None], sel[:-1], sel[1:]].min(axis=1)])
         bad = np.flatnonzero(worst[1:] < min_mac)
         if bad.size == 0 or k.size + bad.size > max_points:
             return k, mu, vec, sel
@@ -169,19 +175,17 @@ def _assignment_margins(start, shapes, sel):
     """How clearly each point's branch assignment of :func:`_tracked` was made, branch by branch (point, branch):
     the least MAC that swapping the branch with another, or putting an unassigned eigenvector in its place, would
     lose against the assignment made. Small where branches coalesce (flutter is one) and either choice is about
-    as good."""
+    as good. ``shapes``: (point, unknown, eigenvector), unit columns."""
     start = start / np.linalg.norm(start, axis=0)
+    before = np.concatenate([start[None], np.take_along_axis(shapes[:-1], sel[:-1, None, :], axis=2)])
+    corr = np.abs(np.swapaxes(before, 1, 2).conj() @ shapes) ** 2  # (point, branch, eigenvector)
+    chosen = np.take_along_axis(corr, sel[:, None, :], axis=2)  # (point, branch, branch)
+    d = np.diagonal(chosen, axis1=1, axis2=2)
     n = sel.shape[1]
-    out = np.empty(sel.shape)
-    for j in range(sel.shape[0]):
-        before = start if j == 0 else shapes[j - 1][:, sel[j - 1]]
-        corr = np.abs(before.conj().T @ shapes[j]) ** 2  # (branch, eigenvector)
-        chosen = corr[:, sel[j]]
-        d = np.diag(chosen)
-        swap = d[:, None] + d[None, :] - chosen - chosen.T + np.diag(np.full(n, np.inf))
-        free = np.delete(corr, sel[j], axis=1)
-        out[j] = np.minimum(swap.min(axis=1), d - free.max(axis=1) if free.shape[1] else np.inf)
-    return out
+    swap = d[:, :, None] + d[:, None, :] - chosen - np.swapaxes(chosen, 1, 2) + np.diag(np.full(n, np.inf))
+    free = corr.copy()
+    np.put_along_axis(free, np.broadcast_to(sel[:, None, :], chosen.shape), -np.inf, axis=2)
+    return np.minimum(swap.min(axis=2), d - free.max(axis=2))
 
 
 def decided(grid, limit, guard=GUARD):
