@@ -193,7 +193,20 @@ def decided(grid, limit, guard=GUARD):
     finds below the speed ``limit`` [m/s]: every sign of g and every comparison behind a hump holds for any
     change of g up to ``guard`` times ``g_change``, at every point that may lie below ``limit`` (where Re mu
     may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``)), and every
-    branch with a crossing below ``limit`` was assigned there by at least :data:`ASSIGNMENT_MARGIN`."""
+    branch with a crossing below ``limit`` was assigned there by at least :data:`ASSIGNMENT_MARGIN`.
+
+    Parameters
+    ----------
+    grid : ModalGrid
+    limit : float
+        The flutter speed found on it, or the search limit when there is none [m/s].
+    guard : float
+        The factor on the estimates [-].
+
+    Returns
+    -------
+    bool
+    """
     g, u = grid.g, guard * grid.g_change
     with np.errstate(invalid="ignore"):
         low = ~(grid.mu.real + guard * np.abs(grid.correction) < grid.reach[:, None] / limit**2)
@@ -349,8 +362,22 @@ class FlutterSystem:
 
             delta = x^H D12 (lambda - diag D22)^-1 D21 y,
 
-        is the truncation's estimated effect: the grid holds lambda + delta, ``mu`` and ``correction`` are
-        lambda + delta and delta, ``g_change`` how much delta moved g (book, "Derivation", the reduced search).
+        is the truncation's estimated effect: the grid holds lambda + delta (book, "Derivation", the grid on
+        the in-vacuo modes).
+
+        Parameters
+        ----------
+        k : numpy.ndarray
+            Decreasing reduced frequencies [-] (bisected where the tracking needs it, as for :meth:`k_sweep`).
+        modes : int, optional
+            In-vacuo modes kept [-].
+        min_mac, max_points
+            As for :meth:`k_sweep`.
+
+        Returns
+        -------
+        ModalGrid
+            ``mu`` = lambda + delta, ``correction`` = delta [s^2], ``g_change`` how much delta moved g [-].
         """
         m = min(self.n_modes + SEARCH_EXTRA_MODES if modes is None else modes, self._modal_M.size)
         phi = self.vacuum_shapes[:, :m]

@@ -167,12 +167,14 @@ def plate_with_tip_store(ply_angle=30.0):
 
 def _reduced_search_wings():
     paper = load_paper_case()
-    wings = [(f"{name} (packaged)", load_case(name)) for name in ("goland", "graphite-epoxy-plate", "hollowell-plate")]
+    wings = [(label, load_case(name)) for label, name in
+             (("Goland", "goland"), ("plate", "graphite-epoxy-plate"), ("Hollowell plate", "hollowell-plate"))]
     wings = [(label, (c.wing, c.flow, c.max_speed)) for label, c in wings]
-    wings += [(f"plate, 10 % tip store, ply {phi:g}°", (c.wing, c.flow, c.max_speed))
+    wings += [(f"plate + tip store, {phi:g}°", (c.wing, c.flow, c.max_speed))
               for phi in (-60.0, -30.0, 0.0, 30.0, 60.0) for c in [parse_case(plate_with_tip_store(phi))]]
-    wings += [(f"paper wing, {conf}, φ = {phi:g}°, Λ = {sweep:g}°", (paper.wing(phi, sweep, conf), paper.flow, paper.max_speed))
-              for phi, sweep, conf in ((30.0, 0.0, "clean"), (30.0, 30.0, "tip store"), (-30.0, 0.0, "wing and tip stores"))]
+    wings += [(f"paper wing, {short}, {phi:g}°, Λ {sweep:g}°", (paper.wing(phi, sweep, conf), paper.flow, paper.max_speed))
+              for phi, sweep, conf, short in ((30.0, 0.0, "clean", "clean"), (30.0, 30.0, "tip store", "tip store"),
+                                              (-30.0, 0.0, "wing and tip stores", "both stores"))]
     return wings
 
 
