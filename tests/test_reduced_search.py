@@ -135,3 +135,19 @@ def test_a_branch_swap_at_a_coalescence_sends_it_to_the_full_search():
     assert not decided(grid, full.speed)
     point = system.flutter(case.max_speed, pk_check=False)
     assert point.search == "full" and point.mode == full.mode == 2
+
+
+@pytest.mark.parametrize("phi", [-8.0, -6.0])
+def test_a_hump_below_the_flutter_speed_is_refined_alike(phi):
+    """The paper wing near its flutter-boundary jump: the critical branch humps below its crossing, and the hump is
+    maximised on the full discretization whichever grid found it."""
+    from wingaero.flutter import crossings
+    paper = load_paper_case()
+    system = FlutterSystem(paper.wing(phi, 0.0, "clean"), paper.flow, Discretization(8))
+    full = system.flutter(paper.max_speed, pk_check=False, search="full")
+    reduced = system.flutter(paper.max_speed, pk_check=False)
+    grid = system.modal_sweep(system.k_grid(paper.max_speed))
+    humps = [c for c in crossings(grid, paper.max_speed) if c.kind == "hump" and c.branch == full.mode - 1
+             and c.speed <= full.speed]
+    assert humps
+    assert reduced.mode == full.mode and reduced.speed == pytest.approx(full.speed, rel=1e-10)
