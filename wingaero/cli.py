@@ -82,6 +82,12 @@ def _animate(case, res, path):
     return 0
 
 
+def _engine_arguments(p):
+    """Where a command's points run (:func:`wingaero.engine.open_engine`)."""
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+
+
 def _sweep(args):
     """``wingaero sweep``."""
     from .cases import CaseError, output_folder, parse_case, read_case_data
@@ -125,8 +131,7 @@ def _sweep_parser(sub):
     p.add_argument("--frequencies", type=int, default=3, help="natural frequencies per point (default 3)")
     p.add_argument("--sensitivities", action="store_true",
                    help="add d(flutter speed)/d(key) and d(flutter frequency)/d(key) for every varied key")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    _engine_arguments(p)
     p.set_defaults(run=_sweep, outputs=lambda args: [args.output])
 
 
@@ -187,8 +192,7 @@ def _tailor_parser(sub):
                    help="a dotted key of the case file and its range (repeat for more design variables)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("-o", "--output", type=Path, help="write the evaluated designs (the map) to this netCDF file")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    _engine_arguments(p)
     p.set_defaults(run=_tailor, outputs=lambda args: [args.output])
 
 
@@ -244,8 +248,7 @@ def _envelope_parser(sub):
                    help="altitudes [m] of the 1976 standard atmosphere (STOP included), or V1,V2,...")
     p.add_argument("-o", "--output", type=Path, help="the netCDF file to write (.nc)")
     p.add_argument("--plot", type=Path, help="the picture to draw (.png, .svg or .pdf)")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask scheduler ('local': a LocalCluster)")
+    _engine_arguments(p)
     p.set_defaults(run=_envelope, outputs=lambda args: [args.output, args.plot])
 
 
@@ -285,9 +288,8 @@ def _reproduce_parser(sub):
     p = sub.add_parser("reproduce", help="regenerate every dataset in data/ (or $WINGAERO_DATA)")
     p.add_argument("--fast", action="store_true",
                    help="coarse grids (a subset of the full ones), written to the data directory's fast/ folder")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--only", action="append", metavar="NAME", help="only this dataset (repeatable)")
-    p.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on a dask scheduler ('local': a LocalCluster)")
+    _engine_arguments(p)
     from .studies import STUDIES
     p.set_defaults(run=_reproduce, outputs=lambda args: [_reproduce_folder(args) / f"{n}.nc" for n in args.only or STUDIES])
 
