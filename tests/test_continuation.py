@@ -1,5 +1,6 @@
 """Continuation along sweeps: each point's refinement starts from its neighbour's discretization, in fixed blocks,
 so that results stay certified and do not depend on how the points are split between processes or workers."""
+from dataclasses import replace
 import os
 import signal
 import threading
@@ -43,6 +44,8 @@ def test_a_continued_refinement_starts_one_step_below_its_neighbours_level():
     assert continued(None, None).terms == START_TERMS
     assert continued(None, neighbour).terms == max(START_TERMS, neighbour.discretization.terms - STEP)
     assert continued(Discretization(30), neighbour).terms == 30  # never below the case's own start
+    # a neighbour that did not converge says nothing of the level this wing needs
+    assert continued(None, replace(neighbour, converged=False)).terms == START_TERMS
 
 
 def test_a_continued_sweep_is_certified_and_agrees_with_fresh_points(plate, continued_sweep):

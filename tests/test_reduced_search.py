@@ -109,10 +109,12 @@ def test_the_truncation_estimate_matches_the_true_truncation_below_flutter():
     assert np.allclose(ds.reduced_flutter_speed, ds.full_flutter_speed, rtol=1e-8, equal_nan=True)
 
 
-def test_a_bad_search_name_is_refused():
+def test_a_bad_search_name_or_too_few_modes_is_refused():
     system, max_speed = _plate()
     with pytest.raises(ValueError, match="search"):
         system.flutter(max_speed, search="modal")
+    with pytest.raises(ValueError, match="modes: at least the 6 tracked branches"):
+        system.modal_sweep(system.k_grid(max_speed), modes=3)
 
 
 def test_a_branch_swap_at_a_coalescence_sends_it_to_the_full_search():

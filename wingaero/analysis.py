@@ -195,7 +195,7 @@ def analyze(case, frequencies=8, start=None):
         The analysis of a neighbouring case (the previous point of a sweep): each wing's refinement
         starts from the discretization certified there, configuration by configuration
         (:func:`wingaero.convergence.continued`). The results are certified alike, but may come from a
-        discretization one level finer than without ``start``.
+        finer discretization than without ``start``.
 
     Returns
     -------

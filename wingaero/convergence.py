@@ -120,15 +120,17 @@ def continued(discretization, previous):
     ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
     refinement starts ``STEP`` terms below the discretization certified there, so that its first two levels
     are the two it most likely needs, and never below ``discretization`` (default ``START_TERMS`` terms, the
-    element layout). The result is certified as any other: two successive discretizations agree within the
-    tolerance; it may be one level finer than a refinement from ``START_TERMS`` would have stopped at.
+    element layout); from ``discretization`` itself when ``previous`` did not converge (its level says nothing
+    of what this wing needs). The result is certified as any other: two successive discretizations agree
+    within the tolerance. It is never coarser than ``previous`` and may be finer than a refinement from
+    ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
 
     Returns
     -------
     wingaero.galerkin.Discretization
     """
     disc = discretization or Discretization(START_TERMS)
-    if previous is None:
+    if previous is None or not previous.converged:
         return disc
     return disc.with_terms(max(disc.terms, previous.discretization.terms - STEP))
 

@@ -191,7 +191,8 @@ def _assignment_margins(start, shapes, sel):
 def decided(grid, limit, guard=GUARD):
     """Whether the truncation estimate of the :class:`ModalGrid` ``grid`` cannot change what :func:`crossings`
     finds below the speed ``limit`` [m/s]: every sign of g and every comparison behind a hump holds for any
-    change of g up to ``guard`` times ``g_change``, at every point that may lie below ``limit`` (where Re mu
+    change of g up to ``guard`` times ``g_change``, on this grid (the full search's grid may hold other bisection
+    points), at every point that may lie below ``limit`` (where Re mu
     may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``)), and every
     branch with a crossing below ``limit`` was assigned there by at least :data:`ASSIGNMENT_MARGIN`.
 
@@ -380,6 +381,8 @@ class FlutterSystem:
             ``mu`` = lambda + delta, ``correction`` = delta [s^2], ``g_change`` how much delta moved g [-].
         """
         m = min(self.n_modes + SEARCH_EXTRA_MODES if modes is None else modes, self._modal_M.size)
+        if m < self.n_modes:
+            raise ValueError(f"modes: at least the {self.n_modes} tracked branches (got {modes})")
         phi = self.vacuum_shapes[:, :m]
         if not hasattr(self, "_modal_A"):  # the five Phi^T A_i Phi, once a system (only a global search needs them)
             self._modal_A = self.vacuum_shapes.T @ self.aero.term_matrices @ self.vacuum_shapes
@@ -399,7 +402,8 @@ class FlutterSystem:
         D12 = np.einsum("pt,tij->pij", W, self._modal_A[:, :m, m:])
         D21 = np.einsum("pt,tij->pij", W, self._modal_A[:, m:, :m])
         d22 = self._modal_M[m:] + np.einsum("pt,ti->pi", W, np.diagonal(self._modal_A[:, m:, m:], axis1=1, axis2=2))
-        z = (D21 @ y) / (lam[:, None, :] - d22[:, :, None])
+        with np.errstate(divide="ignore", invalid="ignore"):  # an exact tie gives inf, which decided() refuses
+            z = (D21 @ y) / (lam[:, None, :] - d22[:, :, None])
         delta = np.einsum("pbi,pij,pjb->pb", xh, D12, z)
         reduced, grid = self._grid(k, lam, phi @ y), self._grid(k, lam + delta, phi @ y)
         return ModalGrid(**vars(grid), modes=m, mu=lam + delta, correction=delta, g_change=np.abs(grid.g - reduced.g),
@@ -496,8 +500,8 @@ class FlutterSystem:
                     continue
             root = self._k_root(k_lo, k_hi, c.shape)
             evaluations += root.evaluations
-            if not root.found:
-                lost = lost or c.kind == "root"
+            if not root.found:  # a sign change of the grid (or a positive hump) without a root there
+                lost = True
                 continue
             vf = root.omega * self.b / (root.k * self.cos)
             if vf <= max_speed and (best is None or vf < best.speed):

@@ -35,7 +35,7 @@ class FlutterPoint:
         Whole eigenproblems the k-method search solved (of the reduced search's size or the full one).
     search : str or None
         Which global search decided the critical crossing: "reduced" (on the lowest in-vacuo modes, its
-        guard satisfied) or "full"; None when the point was refined from a nearby one's.
+        guard satisfied) or "full"; None when the point was refined from a nearby one's, or in vacuum (no search).
     """
 
     max_speed: float

@@ -95,9 +95,9 @@ def dimension(key):
     return re.sub(r"\W", "_", key)
 
 
-#: consecutive grid points (in C order) one worker analyses in turn, each refinement starting from the
-#: discretization certified at the point before (:func:`wingaero.convergence.continued`); the first point of a
-#: block starts afresh. The blocks are fixed by the grid alone, so a dataset does not depend on how many
+#: consecutive grid points (in C order, so a block may wrap to the next row) one worker analyses in turn, each
+#: refinement starting from the discretization certified at the point before
+#: (:func:`wingaero.convergence.continued`); the first point of a block starts afresh. The blocks are fixed by the grid alone, so a dataset does not depend on how many
 #: processes or workers run it, nor on a worker dying (its blocks are recomputed whole, elsewhere)
 BLOCK = 8
 
@@ -165,7 +165,7 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False, continu
     continuation : bool
         Start each point's refinement from the discretization certified at the point before, within
         fixed blocks of :data:`BLOCK` points (False: every point from ``START_TERMS``). Either way every
-        number is certified to ``solution.tolerance``; the two differ by less than that.
+        number is certified to ``solution.tolerance``; the two differ by about that at most.
 
     Returns
     -------
