@@ -110,7 +110,7 @@ def test_paper_case_sets_each_unknown():
 
 
 def test_the_book_reads_the_committed_search_rather_than_repeating_it(tmp_path, monkeypatch, committed):
-    """At full resolution a data directory without the file gets the checkout's committed one (not a 28-min run)."""
+    """At full resolution a data directory without the file gets the checkout's committed one (not a 22-minute run)."""
     from wingaero.reproduce import load_committed
     monkeypatch.setenv("WINGAERO_DATA", str(tmp_path))
     monkeypatch.setenv("WINGAERO_FAST", "0")

@@ -145,7 +145,7 @@ def _scores(rows):
 def calibration(fast=False, engine=None):
     """The dataset ``calibration``: the landmarks' mismatch over the unknowns of the paper wing.
 
-    At full resolution 1728 wings: about half an hour on 2 cores.
+    At full resolution 1728 wings: about 22 minutes on 2 cores.
 
     Parameters
     ----------
