@@ -120,9 +120,9 @@ class ModalGrid(KGrid):
 #: in-vacuo modes of the reduced global search beyond the tracked branches (:meth:`FlutterSystem.modal_sweep`)
 SEARCH_EXTRA_MODES = 2
 #: the reduced search's crossings are accepted when every decision of :func:`crossings` below the flutter
-#: speed stays the same for any change of g up to GUARD times its estimated truncation effect (and of V
-#: likewise); the second-order estimate was found within a few per cent of the true effect (book,
-#: "Numerical checks"), so GUARD = 3 leaves a wide margin
+#: speed stays the same for any change of g up to GUARD times its estimated truncation effect (and of mu
+#: likewise, for which points may lie below it); below flutter the second-order estimate was measured at 0.78-1.14
+#: times the true effect (book, "Numerical checks"), so GUARD = 3 leaves a wide margin
 GUARD = 3.0
 
 
@@ -215,7 +215,7 @@ def decided(grid, limit, guard=GUARD):
         # an assignment the truncation could tip (coalescing branches) may give a crossing another label: the
         # branches with a crossing below the limit must have been told apart clearly wherever they may lie below it
         crossing = np.isin(np.arange(g.shape[1]), [c.branch for c in crossings(grid, limit)])
-        steps = np.vstack([low[:1], low[:-1] | low[1:]])
+        steps = np.vstack([low[:1], pair])
         if np.any(steps[:, crossing] & ~(grid.assignment_margin[:, crossing] > ASSIGNMENT_MARGIN)):
             return False
         sure = np.isfinite(g) & (np.abs(g) > u)

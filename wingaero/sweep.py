@@ -107,21 +107,30 @@ def blocks(items, size=BLOCK):
     return [items[i:i + size] for i in range(0, len(items), size)]
 
 
+def in_turn(analyse, items, continuation=True):
+    """``[analyse(item, start) for item in items]`` in order, ``start`` the result for the item before (None for
+    the first, and for every item without ``continuation``): a block of a sweep, each point continued from the one
+    before."""
+    out = []
+    for item in items:
+        out.append(analyse(item, out[-1] if continuation and out else None))
+    return out
+
+
 def _block(args):
     """``analyze`` of consecutive grid points (a top-level function, for the process pool), each continued from the one
     before when ``continuation``, and with ``keys`` the flutter point's derivatives with respect to them
     (:func:`wingaero.derivatives.flutter_derivatives`)."""
     cases, frequencies, keys, continuation = args
-    out, before = [], None
-    for data in cases:
-        case = parse_case(data)
-        result = analyze(case, frequencies, start=before if continuation else None)
+    results = in_turn(lambda data, start: analyze(parse_case(data), frequencies, start=start), cases, continuation)
+    out = []
+    for data, result in zip(cases, results):
         point = result.to_json()  # what `wingaero analyze --json` prints: light to send between processes
         if keys:
+            case = parse_case(data)
             names = [n for n, _ in case.configurations] or [None]
             point["derivatives"] = {n: flutter_derivatives(data, keys, n, case.tolerance) for n in names}
         out.append(point)
-        before = result
     return out
 
 

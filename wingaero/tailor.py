@@ -28,7 +28,7 @@ from .convergence import DEFAULT_TOLERANCE, certified_analysis, continued
 from .derivatives import flutter_derivatives
 from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
-from .sweep import UNITS, blocks, dimension, grid_cases, numeric_keys
+from .sweep import UNITS, blocks, dimension, grid_cases, in_turn, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
 MAP_POINTS = {1: 37, 2: 19, 3: 8}
@@ -189,15 +189,11 @@ def _design_block(args):
     """Certified V_F, V_D and critical branch of every configuration of consecutive designs (for the process pool),
     each continued from the design before when ``continuation`` (as :func:`wingaero.sweep.sweep` does)."""
     cases, continuation = args
-    out, before = [], None
-    for data in cases:
-        case, results = _speeds(data, [], [], start=before if continuation else None)
-        out.append({"case" if name is None else name: {
-            "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
-            "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
-            for name, r in results.items()})
-        before = results
-    return out
+    designs = in_turn(lambda data, start: _speeds(data, [], [], start=start and start[1]), cases, continuation)
+    return [{"case" if name is None else name: {
+        "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
+        "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
+        for name, r in results.items()} for case, results in designs]
 
 
 def design_map(data, varies, engine=None, continuation=True):

@@ -241,5 +241,5 @@ def reduced_search_check(terms=8, modes=None):
          "modes": ("wing", np.array(r[6]), {"units": "1", "long_name": "in-vacuo modes of the reduced search"}),
          "unknowns": ("wing", np.array(r[7]), {"units": "1", "long_name": "unknowns of the full discretization"}),
          "unmatched": ("wing", np.array(r[8]), {"units": "1", "long_name": "grid points below the search limit whose "
-                                                "branch no full eigenvector matches by MAC >= 0.9 (left out)"})},
+                                                f"branch no full eigenvector matches by MAC >= {MATCHED:g} (left out)"})},
         coords={"wing": ("wing", list(r[0])), "sample_wing": ("sample", list(s[0]))})
