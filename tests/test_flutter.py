@@ -152,3 +152,24 @@ def test_following_eigenpairs_finds_what_the_whole_eigenproblem_finds(configurat
     assert np.array_equal(np.isnan(followed), np.isnan(whole))
     ok = ~np.isnan(whole)
     assert np.max(np.abs(followed[ok] / whole[ok] - 1), initial=0.0) < 1e-10
+
+
+def test_a_sign_change_whose_branch_the_refinement_loses_is_tracked_across_the_step(monkeypatch):
+    """A calibration wing where branch 2's sign change lies in a grid step too wide for its reference shape to
+    pick the branch at both ends (k 0.0934-0.1026): the step is tracked on a finer grid and the root found there.
+    Skipping the lost bracket reported branch 3 at 480 m/s; a grid ten times as dense, which loses nothing, gives
+    branch 2 at 206.67 m/s (measured: the two agree to 3e-10, Brent's tolerance)."""
+    from wingaero.studies.calibration import paper_case
+    case = paper_case(dict(aspect_ratio=3.5, thickness_ratio=0.02, air_density=0.41, store_radius_of_gyration=0.1,
+                           ply_angle_sense="counter-clockwise", store_offset_reading="aft", root_warping="free"))
+    system = FlutterSystem(case.wing(20.0, 45.0, "tip store"), case.flow, Discretization(8))
+    dense = system.flutter(case.max_speed, points=240, pk_check=False, search="full")
+    calls = []
+    retrack = FlutterSystem._retracked_root
+    monkeypatch.setattr(FlutterSystem, "_retracked_root", lambda self, *a, **kw: calls.append(a) or retrack(self, *a, **kw))
+    for search in ("full", "reduced"):
+        point = system.flutter(case.max_speed, search=search)
+        assert point.mode == dense.mode == 2, search
+        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
+        assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
+    assert calls, "the case no longer loses the bracket: it tests nothing"

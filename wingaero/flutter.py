@@ -126,6 +126,12 @@ SEARCH_EXTRA_MODES = 2
 GUARD = 3.0
 
 
+#: a sign change of the k-grid whose root :meth:`FlutterSystem._k_root` cannot follow (the branch's shape changes so much
+#: across the step that its reference shape picks another eigenvalue at the far end) is tracked across the step on
+#: this many points, again where that is lost too, as often as RETRACK_DEPTH times (:meth:`FlutterSystem._retracked_root`)
+RETRACK_POINTS, RETRACK_DEPTH = 9, 3
+
+
 #: the reduced search's branch assignments are accepted where they beat any other by at least this much MAC
 #: (:func:`_assignment_margins`); near a coalescence the choice is a toss-up that the modes' truncation can turn
 ASSIGNMENT_MARGIN = 0.05
@@ -446,6 +452,27 @@ class FlutterSystem:
         root = self._k_root(k_lo, k_hi, ref, follow=False)
         return replace(root, evaluations=root.evaluations + len(seen) + 1)
 
+    def _retracked_root(self, k_lo, k_hi, ref, depth=RETRACK_DEPTH):
+        """The root of g in [k_lo, k_hi] that :meth:`_k_root` lost on the branch of shape ``ref`` at ``k_hi``: the
+        branch is tracked across the bracket on :data:`RETRACK_POINTS` points (bisected like the k-grid), each sign
+        change of it refined, and tracked again, ``depth`` times at most, where that is lost too. The lowest-speed
+        root, or a :class:`Root` not found when the branch changes no sign across the bracket."""
+        k, mu, vec, sel = _tracked(np.geomspace(k_hi, k_lo, RETRACK_POINTS), self.k_eigen, lambda v: v, ref[:, None],
+                                   0.9, 400)
+        omega, g = (a[:, 0] for a in self._k_branch(np.take_along_axis(mu, sel, axis=1)))
+        shapes = np.take_along_axis(vec, sel[:, None, :], axis=2)[:, :, 0]
+        best, evaluations = Root(None, None, None, 0), k.size
+        with np.errstate(invalid="ignore"):
+            changes = np.flatnonzero(np.isfinite(g[:-1] * g[1:]) & (g[:-1] * g[1:] <= 0) & (g[:-1] != g[1:]))
+        for j in changes:
+            root = self._k_root(k[j + 1], k[j], shapes[j])
+            if not root.found and depth > 1:
+                root = self._retracked_root(k[j + 1], k[j], shapes[j], depth - 1)
+            evaluations += root.evaluations
+            if root.found and (not best.found or root.omega / root.k < best.omega / best.k):
+                best = root
+        return replace(best, evaluations=evaluations)
+
     def k_grid(self, max_speed, points=24):
         """Reduced frequencies covering speeds from ~max_speed/60 to max_speed for every tracked branch."""
         w = self.omega_vacuum[: self.n_modes]
@@ -499,6 +526,9 @@ class FlutterSystem:
                 if k_lo is None:
                     continue
             root = self._k_root(k_lo, k_hi, c.shape)
+            if not root.found:  # the branch's reference shape did not pick it at both ends: track it across the step
+                retracked = self._retracked_root(k_lo, k_hi, c.shape)
+                root = replace(retracked, evaluations=retracked.evaluations + root.evaluations)
             evaluations += root.evaluations
             if not root.found:  # a sign change of the grid (or a positive hump) without a root there
                 lost = True
