@@ -468,10 +468,17 @@ class FlutterSystem:
             root = self._k_root(k[j + 1], k[j], shapes[j])
             if not root.found and depth > 1:
                 root = self._retracked_root(k[j + 1], k[j], shapes[j], depth - 1)
-            evaluations += root.evaluations
-            if root.found and (not best.found or root.omega / root.k < best.omega / best.k):
+            evaluations += root.evaluations + root.found
+            if root.found and self._neutral_root(root) and (not best.found or root.omega / root.k < best.omega / best.k):
                 best = root
         return replace(best, evaluations=evaluations)
+
+    def _neutral_root(self, root):
+        """Whether the eigenvalue best matching ``root``'s shape at its k is neutral (abs g <= 1e-6): a root, not a
+        jump between two branches that Brent's method on whole eigenproblems can converge to."""
+        mu, vec = self.k_eigen(np.array(root.k))
+        i = np.argmax(mac(root.shape[:, None], vec)[0])
+        return abs(mu[i].imag / mu[i].real) <= 1e-6
 
     def k_grid(self, max_speed, points=24):
         """Reduced frequencies covering speeds from ~max_speed/60 to max_speed for every tracked branch."""
