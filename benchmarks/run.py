@@ -19,7 +19,7 @@ from wingaero.paper import load_paper_case
 from wingaero.convergence import certified_analysis
 from wingaero.engine import Engine
 from wingaero.studies import goland_wing
-from wingaero.studies.common import _flutter, ply_angles
+from wingaero.studies.common import _flutter, along_ply_angle, continued_map, ply_angles
 from wingaero.aerodynamics import Flow
 
 
@@ -68,20 +68,20 @@ def main():
     angles = ply_angles(False)
     grid = [(case, p, 0.0, "clean", True) for p in angles]
     t = time.perf_counter()
-    Engine(1).map(_flutter, grid)
-    print(f"181-ply-angle certified flutter sweep, 1 process: {time.perf_counter() - t:.1f} s")
+    continued_map(Engine(1), _flutter, grid, None, along_ply_angle)
+    print(f"181-ply-angle certified flutter sweep (a study's continued map), 1 process: {time.perf_counter() - t:.1f} s")
     big = [(case, p, s, "clean", True) for p in angles for s in (0.0, 15.0, 30.0, 45.0)]
     times = {}
     for jobs in (1, 2):
         t = time.perf_counter()
-        Engine(jobs).map(_flutter, big)
+        continued_map(Engine(jobs), _flutter, big, None, along_ply_angle)
         times[jobs] = time.perf_counter() - t
         print(f"724-point flutter sweep (181 ply angles x 4 sweeps), {jobs} process(es): {times[jobs]:.1f} s")
     print(f"  parallel speed-up on 2 cores: {times[1] / times[2]:.2f}")
     for size in (45, 91, 181):
         sub = grid[:: 181 // size][:size]
         t = time.perf_counter()
-        Engine(1).map(_flutter, sub)
+        continued_map(Engine(1), _flutter, sub, None, along_ply_angle)
         print(f"  sweep of {len(sub)} points, 1 process: {time.perf_counter() - t:.2f} s")
 
 
@@ -106,6 +106,24 @@ def sweeps():
             where = f"{jobs} processes" if dask is None else f"a {jobs}-worker LocalCluster"
             print(f"sweep, {label}, {where}: {t:.1f} s = {n / t:.1f} points/s ({1e3 * t / n:.1f} ms a point); "
                   f"{int(ds.has_flutter.sum())} flutter, largest error {float(ds.discretization_error.max()):.1e}")
+
+
+def two_ply_map(step=1.0, jobs=2):
+    """The two-ply tailoring map of the paper wing (``wingaero.tailor.design_map``), both fibre angles -90:90 every
+    ``step`` degrees, four store configurations, on ``jobs`` processes: its wall time and cost a certified point."""
+    from wingaero.cases import read_case_data
+    from wingaero.paper import CASE_FILE
+    from wingaero.studies.tailoring import laminate
+    from wingaero.tailor import design_map
+    angles = np.arange(-90.0, 90.0 + 1e-9, step)
+    varies = [(f"section.plies.{i}.angle", angles) for i in range(2)]
+    t = time.perf_counter()
+    ds = design_map(laminate(read_case_data(CASE_FILE), 2), varies, Engine(jobs))
+    t = time.perf_counter() - t
+    n = ds.flutter_speed.size
+    print(f"two-ply map, {angles.size} x {angles.size} designs x {ds.configuration.size} configurations = {n} certified "
+          f"points, {jobs} processes: {t:.0f} s ({1e3 * t * jobs / n:.1f} ms of one core a point); largest error "
+          f"{float(ds.discretization_error.max()):.1e}")
 
 
 def eig_reference(repeat=7, number=200):
@@ -149,4 +167,4 @@ def points(rounds=3):
 
 if __name__ == "__main__":
     import sys
-    {"sweep": sweeps, "points": points}.get(sys.argv[1] if sys.argv[1:] else "", main)()
+    {"sweep": sweeps, "points": points, "map": two_ply_map}.get(sys.argv[1] if sys.argv[1:] else "", main)()

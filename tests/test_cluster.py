@@ -25,7 +25,7 @@ def test_xarray_dask_sweep_matches_the_process_pool(client):
     ds = flutter_sweep(case, angles, sweeps, chunk=2)
     assert ds.flutter_speed.chunks is not None  # lazy, on dask
     ds = ds.compute()
-    pool = Engine(2).map(_flutter, [(case, p, s, "clean", True) for p in angles for s in sweeps])
+    pool = [row for row, _ in Engine(2).map(_flutter, [(case, p, s, "clean", True) for p in angles for s in sweeps])]
     np.testing.assert_array_equal(ds.flutter_speed.values, np.reshape([r["speed"] for r in pool], (3, 2)))
     np.testing.assert_array_equal(ds.flutter_mode.values, np.reshape([r["mode"] for r in pool], (3, 2)))
 

@@ -11,11 +11,13 @@ import pytest
 
 from wingaero.analysis import analyze
 from wingaero.cases import parse_case
-from wingaero.convergence import DEFAULT_TOLERANCE, START_TERMS, STEP, continued
+from wingaero.convergence import BLOCK, DEFAULT_TOLERANCE, START_TERMS, STEP, blocks, continued, in_blocks
 from wingaero.engine import Engine
 from wingaero.galerkin import Discretization
+from wingaero.paper import load_paper_case
+from wingaero.studies.common import _flutter, along_ply_angle, continued_map
 from wingaero.studies.numerical import plate_with_tip_store
-from wingaero.sweep import BLOCK, blocks, parse_vary, sweep
+from wingaero.sweep import parse_vary, sweep
 from wingaero.tailor import design_map
 
 QUANTITIES = ("flutter_speed", "flutter_frequency", "divergence_speed", "natural_frequency")
@@ -74,6 +76,29 @@ def test_a_tailoring_map_continues_alike():
     np.testing.assert_array_equal(one.margin.values, two.margin.values)
     np.testing.assert_allclose(one.margin.values, fresh.margin.values, rtol=2 * DEFAULT_TOLERANCE)
     np.testing.assert_array_equal(one.flutter_mode.values, fresh.flutter_mode.values)
+
+
+def test_a_studys_curves_continue_alike():
+    """The studies behind the datasets continue along each ply-angle curve (:func:`continued_map`): the rows agree
+    with fresh points within twice the tolerance, with the same branches, in the items' order, on 1 and 2
+    processes bitwise."""
+    case = load_paper_case()
+    grid = [(case, p, 0.0, c, True) for p in np.arange(0.0, 91.0, 10.0) for c in ("clean", "tip store")]
+    one = continued_map(Engine(1), _flutter, grid, "test", along_ply_angle)
+    two = continued_map(Engine(2), _flutter, grid, "test", along_ply_angle)
+    fresh = [_flutter(item)[0] for item in grid]
+    assert [r["mode"] for r in one] == [r["mode"] for r in fresh]
+    for key in ("speed", "angular_frequency", "pk_speed"):
+        np.testing.assert_array_equal([r[key] for r in one], [r[key] for r in two])
+        np.testing.assert_allclose([r[key] for r in one], [r[key] for r in fresh], rtol=2 * DEFAULT_TOLERANCE)
+    assert all(r["converged"] for r in one)
+    assert [r["terms"] for r in one] != [r["terms"] for r in fresh]  # the continuation is taken
+
+
+def test_a_curve_on_one_worker_restarts_every_block():
+    starts = []
+    in_blocks(lambda item, before: starts.append(before) or item, list(range(2 * BLOCK + 1)))
+    assert [i for i, s in enumerate(starts) if s is None] == [0, BLOCK, 2 * BLOCK]
 
 
 def test_a_dask_worker_killed_in_the_middle_of_a_sweep(plate, continued_sweep):

@@ -25,7 +25,7 @@ from .studies.common import _flutter
 
 
 def _flutter_cell(phi, sweep, case, configuration, shear):
-    r = _flutter((case, float(phi), float(sweep), configuration, shear))
+    r = _flutter((case, float(phi), float(sweep), configuration, shear))[0]
     return np.array([r[k] for k in ("speed", "angular_frequency", "reduced_frequency", "mode", "pk_speed")], dtype=float)
 
 

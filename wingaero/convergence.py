@@ -135,6 +135,34 @@ def continued(discretization, previous):
     return disc.with_terms(max(disc.terms, previous.discretization.terms - STEP))
 
 
+#: consecutive grid points (of a sweep in C order, so a block may wrap to the next row; of a study along one curve) one
+#: worker analyses in turn, each refinement starting from the discretization certified at the point before
+#: (:func:`continued`); the first point of a block starts afresh. The blocks are fixed by the grid alone, so a dataset does not depend on how many
+#: processes or workers run it, nor on a worker dying (its blocks are recomputed whole, elsewhere)
+BLOCK = 8
+
+
+def blocks(items, size=BLOCK):
+    """``items`` cut into consecutive runs of ``size`` (the last may be shorter)."""
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def in_turn(analyse, items, continuation=True):
+    """``[analyse(item, start) for item in items]`` in order, ``start`` the result for the item before (None for
+    the first, and for every item without ``continuation``): a block of a sweep, each point continued from the one
+    before."""
+    out = []
+    for item in items:
+        out.append(analyse(item, out[-1] if continuation and out else None))
+    return out
+
+
+def in_blocks(analyse, items):
+    """:func:`in_turn` over each of the :func:`blocks` of ``items``: a curve continued on one worker, restarting
+    every :data:`BLOCK` points as a sweep does, so that its levels rise no further than along a sweep's block."""
+    return [out for block in blocks(items) for out in in_turn(analyse, block)]
+
+
 def analysis(wing, flow, discretization, max_speed, quantities=QUANTITIES, count=8, near=None):
     """Natural frequencies, divergence and flutter of one wing at one discretization (a :class:`Level`).
 

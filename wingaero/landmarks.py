@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .convergence import Level, certify
+from .convergence import Level, certify, in_blocks
 from .flutter import FlutterSystem
 from .paper import LAMBDA_MAX
 
@@ -110,21 +110,28 @@ HELD_OUT = tuple(lm.name for lm in LANDMARKS if lm.role == "held out")
 
 # --- the computations: one case's curves, in two parts that depend on different unknowns -----------
 
-def _flutter(case, wing, branch=None):
-    """Certified lambda_F (nan: none below the limit), critical branch (0: none) and error of one wing."""
-    if branch is None:
-        r = case.analysis(wing, ("flutter",))
-        v, mode = r.flutter.speed, r.flutter.mode
-        error = r.error.largest("flutter_speed", "flutter_mode")
-    else:  # the onset of one branch, whether or not it is the critical one
-        def compute(disc, near):
-            point = FlutterSystem(wing, case.flow, disc).flutter(case.max_speed, pk_check=False, branch=branch)
-            return _Onset(flutter=point, unknowns=0)
+def _scaled(case, speed, mode, error):
+    """lambda_F (nan: none below the limit), critical branch (0: none) and error."""
+    return (np.nan, 0, error) if speed is None else (speed / (case.semichord * case.omega_h), int(mode), error)
 
-        r = certify(compute, tolerance=case.tolerance)
-        v, mode, error = r.flutter.speed, branch, float(r.error.flutter_speed)
-    scale = case.semichord * case.omega_h
-    return (np.nan, 0, error) if v is None else (v / scale, int(mode), error)
+
+def _flutter_curve(case, wings):
+    """:func:`_scaled` certified flutter of each of ``wings`` (one ply-angle curve) in turn, each refinement
+    continued from the wing before (:func:`wingaero.convergence.in_blocks`)."""
+    def one(wing, before):
+        r = case.analysis(wing, ("flutter",), start=before and before[1])
+        return _scaled(case, r.flutter.speed, r.flutter.mode, r.error.largest("flutter_speed", "flutter_mode")), r
+    return [row for row, _ in in_blocks(one, wings)]
+
+
+def _onset(case, wing, branch):
+    """:func:`_scaled` certified onset of one branch, whether or not it is the critical one."""
+    def compute(disc, near):
+        point = FlutterSystem(wing, case.flow, disc).flutter(case.max_speed, pk_check=False, branch=branch)
+        return _Onset(flutter=point, unknowns=0)
+
+    r = certify(compute, tolerance=case.tolerance)
+    return _scaled(case, r.flutter.speed, branch, float(r.error.flutter_speed))
 
 
 class _Onset(Level):
@@ -135,9 +142,11 @@ class _Onset(Level):
 
 
 def _divergence_free(case, sweep):
+    """How many ply angles of the divergence grid have no divergence, and the largest error; each refinement continued
+    from the angle before (:func:`wingaero.convergence.in_blocks`)."""
     free, worst = 0, 0.0
-    for phi in GRIDS["divergence"]:
-        r = case.analysis(case.wing(phi, sweep), ("divergence",))
+    wings = [case.wing(phi, sweep) for phi in GRIDS["divergence"]]
+    for r in in_blocks(lambda wing, before: case.analysis(wing, ("divergence",), start=before), wings):
         free += not r.divergence.found
         if r.divergence.found:
             worst = max(worst, float(r.error.divergence_speed))
@@ -146,9 +155,9 @@ def _divergence_free(case, sweep):
 
 def clean_curves(case):
     """What the clean-wing landmarks need (they do not depend on the stores' unknowns)."""
-    shear = [_flutter(case, case.wing(p)) for p in GRIDS["clean"]]
-    kirchhoff = [_flutter(case, case.wing(p, shear=False)) for p in GRIDS["clean"]]
-    mode2 = _flutter(case, case.wing(SWITCH_PHI), branch=2)
+    shear = _flutter_curve(case, [case.wing(p) for p in GRIDS["clean"]])
+    kirchhoff = _flutter_curve(case, [case.wing(p, shear=False) for p in GRIDS["clean"]])
+    mode2 = _onset(case, case.wing(SWITCH_PHI), 2)
     divergence = [_divergence_free(case, s) for s in DIVERGENCE_SWEEPS]
     errors = [r[2] for r in shear + kirchhoff + [mode2]] + [d[1] for d in divergence]
     return {"clean_speed": np.array([r[0] for r in shear]), "kirchhoff_speed": np.array([r[0] for r in kirchhoff]),
@@ -158,9 +167,9 @@ def clean_curves(case):
 
 def store_curves(case):
     """What the tip-store landmarks need."""
-    tip = [_flutter(case, case.wing(p, configuration="tip store")) for p in GRIDS["tip"]]
-    swept = [_flutter(case, case.wing(p, 45.0, "tip store")) for p in GRIDS["swept"]]
-    mode2 = _flutter(case, case.wing(SWITCH_PHI, configuration="tip store"), branch=2)
+    tip = _flutter_curve(case, [case.wing(p, configuration="tip store") for p in GRIDS["tip"]])
+    swept = _flutter_curve(case, [case.wing(p, 45.0, "tip store") for p in GRIDS["swept"]])
+    mode2 = _onset(case, case.wing(SWITCH_PHI, configuration="tip store"), 2)
     return {"tip_speed": np.array([r[0] for r in tip]), "tip_mode": np.array([r[1] for r in tip]),
             "swept_mode": np.array([r[1] for r in swept]), "tip_mode2_onset": mode2[0],
             "error": max(r[2] for r in tip + swept + [mode2])}

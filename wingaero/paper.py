@@ -14,7 +14,7 @@ import tomllib
 import numpy as np
 
 from .aerodynamics import Flow
-from .convergence import DEFAULT_TOLERANCE, certified_analysis
+from .convergence import DEFAULT_TOLERANCE, certified_analysis, continued
 from .materials import GRAPHITE_EPOXY, Ply
 from .section import LaminateSection
 from .checks import require_choice, require_positive
@@ -157,9 +157,12 @@ class PaperCase:
         """Search limit of flutter and divergence: lambda = V / (b omega_h) = LAMBDA_MAX [m/s]."""
         return LAMBDA_MAX * self.semichord * self.omega_h
 
-    def analysis(self, wing, quantities, count=3, pk_check=False):
-        """Certified results of one of the paper's wings (:func:`wingaero.convergence.certified_analysis`)."""
-        return certified_analysis(wing, self.flow, self.max_speed, quantities, count, tolerance=self.tolerance,
+    def analysis(self, wing, quantities, count=3, pk_check=False, start=None):
+        """Certified results of one of the paper's wings (:func:`wingaero.convergence.certified_analysis`); ``start``:
+        a neighbouring wing's :class:`wingaero.results.CertifiedAnalysis`, whose discretization the refinement starts
+        from (:func:`wingaero.convergence.continued`)."""
+        return certified_analysis(wing, self.flow, self.max_speed, quantities, count,
+                                  None if start is None else continued(None, start), tolerance=self.tolerance,
                                   pk_check=pk_check, warn=False)
 
     @property

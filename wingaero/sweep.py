@@ -16,6 +16,7 @@ import xarray as xr
 
 from .analysis import analyze
 from .cases import CaseError, assign, parse_case
+from .convergence import blocks, in_turn
 from .datasets import finalize
 from .derivatives import flutter_derivatives
 from .engine import Engine
@@ -95,28 +96,6 @@ def dimension(key):
     return re.sub(r"\W", "_", key)
 
 
-#: consecutive grid points (in C order, so a block may wrap to the next row) one worker analyses in turn, each
-#: refinement starting from the discretization certified at the point before
-#: (:func:`wingaero.convergence.continued`); the first point of a block starts afresh. The blocks are fixed by the grid alone, so a dataset does not depend on how many
-#: processes or workers run it, nor on a worker dying (its blocks are recomputed whole, elsewhere)
-BLOCK = 8
-
-
-def blocks(items, size=BLOCK):
-    """``items`` cut into consecutive runs of ``size`` (the last may be shorter)."""
-    return [items[i:i + size] for i in range(0, len(items), size)]
-
-
-def in_turn(analyse, items, continuation=True):
-    """``[analyse(item, start) for item in items]`` in order, ``start`` the result for the item before (None for
-    the first, and for every item without ``continuation``): a block of a sweep, each point continued from the one
-    before."""
-    out = []
-    for item in items:
-        out.append(analyse(item, out[-1] if continuation and out else None))
-    return out
-
-
 def _block(args):
     """``analyze`` of consecutive grid points (a top-level function, for the process pool), each continued from the one
     before when ``continuation``, and with ``keys`` the flutter point's derivatives with respect to them
@@ -173,7 +152,7 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False, continu
         at every point (:func:`wingaero.derivatives.flutter_derivatives`).
     continuation : bool
         Start each point's refinement from the discretization certified at the point before, within
-        fixed blocks of :data:`BLOCK` points (False: every point from ``START_TERMS``). Either way every
+        fixed blocks of :data:`wingaero.convergence.BLOCK` points (False: every point from ``START_TERMS``). Either way every
         number is certified to ``solution.tolerance``; the two differ by about that at most.
 
     Returns

@@ -28,7 +28,8 @@ from .convergence import DEFAULT_TOLERANCE, certified_analysis, continued
 from .derivatives import flutter_derivatives
 from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
-from .sweep import UNITS, blocks, dimension, grid_cases, in_turn, numeric_keys
+from .convergence import blocks, in_turn
+from .sweep import UNITS, dimension, grid_cases, numeric_keys
 
 #: grid points per design key of the coarse map, by the number of keys (about 400 designs at most)
 MAP_POINTS = {1: 37, 2: 19, 3: 8}

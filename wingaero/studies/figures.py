@@ -12,7 +12,7 @@ from ..schema import collect
 from ..static import divergence_mode, strain_energy_density
 from .calibration import FORMER, UNKNOWNS, paper_case
 from .common import (THEORIES, _certification, _coord, _divergence, _flutter, _flutter_variables,
-                     _frequencies, _paper_parameters, _var, engine_map, ply_angles)
+                     _frequencies, _paper_parameters, _var, along_ply_angle, continued_map, engine_map, ply_angles)
 
 def fig02_divergence(fast=False, engine=None, case=None):
     """The dataset ``fig02_divergence``: the paper's Fig. 2, normalised divergence pressure against ply angle.
@@ -43,9 +43,9 @@ def fig02_divergence(fast=False, engine=None, case=None):
     phis = ply_angles(fast)
     sweeps = np.array([-30.0, -15.0, 0.0, 15.0, 30.0])
     grid = [(case, p, s, sh) for p in phis for s in sweeps for sh in (True, False)]
-    out = engine_map(engine, _divergence, grid, "Fig. 2")
+    out = continued_map(engine, _divergence, grid, "Fig. 2", along_ply_angle)
     q = collect(out, "pressure", (phis.size, sweeps.size, 2))
-    q_ref = _divergence((case, 0.0, 0.0, True))["pressure"]
+    q_ref = _divergence((case, 0.0, 0.0, True))[0]["pressure"]
     dims = ("ply_angle", "sweep", "theory")
     speed = np.sqrt(2 * q / case.air_density) / np.cos(np.radians(sweeps))[None, :, None]
     cert = {"comment": "NaN where has_divergence = 0", "discretization_error": max(o["error"] for o in out)}
@@ -67,7 +67,7 @@ def fig02_divergence(fast=False, engine=None, case=None):
 
 
 def _frequency_dataset(case, grid, shape, dims, coords, title, summary, engine):
-    out = engine_map(engine, _frequencies, grid, title)
+    out = continued_map(engine, _frequencies, grid, title, along_ply_angle)
     w = collect(out, "omega", shape + (3,))
     cert = {"discretization_error": max(o["error"] for o in out)}
     ds = xr.Dataset(
@@ -150,7 +150,7 @@ def fig04_05_store_frequencies(fast=False, engine=None, case=None):
 
 def _flutter_sweep(case, phis, sweeps, configurations, theories, engine, desc):
     grid = [(case, p, s, c, t == THEORIES[0]) for p in phis for s in sweeps for c in configurations for t in theories]
-    return engine_map(engine, _flutter, grid, desc)
+    return continued_map(engine, _flutter, grid, desc, along_ply_angle)
 
 
 def fig06_07_clean_flutter(fast=False, engine=None, case=None):
@@ -352,11 +352,6 @@ CONDITIONS = (("clean, R = 81", 0.0, "clean", True), ("clean, Kirchhoff", 0.0, "
               ("tip store, straight", 0.0, "tip store", True), ("tip store, 45 deg", 45.0, "tip store", True))
 
 
-def _sensitivity_point(args):
-    case, phi, sweep, configuration, shear = args
-    return _flutter((case, phi, sweep, configuration, shear))
-
-
 def sensitivity(fast=False, engine=None):
     """The dataset ``sensitivity``: the paper's figures under one-at-a-time changes of the assumed wing and flow.
 
@@ -379,7 +374,7 @@ def sensitivity(fast=False, engine=None):
     variants = list(changes)
     cases = [replace(base, **changes[v]) for v in variants]
     grid = [(c, p, s, conf, sh) for c in cases for p in phis for (_, s, conf, sh) in CONDITIONS]
-    out = engine_map(engine, _sensitivity_point, grid, "sensitivity")
+    out = continued_map(engine, _flutter, grid, "sensitivity", along_ply_angle)
     shape = (len(variants), phis.size, len(CONDITIONS))
     scale = np.array([c.semichord * c.omega_h for c in cases])[:, None, None]
     dims = ("variant", "ply_angle", "condition")

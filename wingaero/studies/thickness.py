@@ -18,6 +18,7 @@ import xarray as xr
 
 from .. import landmarks as lm
 from ..datasets import finalize
+from ..convergence import in_blocks
 from ..paper import load_paper_case
 from .calibration import UNKNOWNS, case_point
 from .common import _coord, _var, engine_map
@@ -40,6 +41,12 @@ def wing_case(thickness_ratio, aspect_ratio, air_density=None, base=None):
     return case if air_density is None else replace(case, air_density=air_density)
 
 
+def _curve(case, quantity, wings):
+    """The certified ``quantity`` of each of ``wings`` (one ply-angle curve), each refinement continued from the wing
+    before (:func:`wingaero.convergence.in_blocks`)."""
+    return in_blocks(lambda wing, before: case.analysis(wing, (quantity,), start=before), wings)
+
+
 def _ratio(kirchhoff, shear):
     return np.nan if kirchhoff is None or shear is None else kirchhoff / shear - 1
 
@@ -48,8 +55,8 @@ def _flutter_excess(case, modes=False):
     """Kirchhoff / shear - 1 of the flutter speed and frequency at each landmark ply angle, the largest error
     (and, with ``modes``, the critical branches of the shear model and of the Kirchhoff limit, 0: none)."""
     speed, freq, branch, error = [], [], [], 0.0
-    for phi in lm.GRIDS["clean"]:
-        s, k = (case.analysis(case.wing(phi, shear=theory), ("flutter",)) for theory in (True, False))
+    for s, k in zip(*(_curve(case, "flutter", [case.wing(phi, shear=theory) for phi in lm.GRIDS["clean"]])
+                      for theory in (True, False))):
         speed.append(_ratio(k.flutter.speed, s.flutter.speed))
         freq.append(_ratio(k.flutter.frequency, s.flutter.frequency))
         branch.append([r.flutter.mode or 0 for r in (s, k)])
@@ -68,8 +75,8 @@ def _grid_point(args):
     case = wing_case(thickness_ratio, aspect_ratio)
     speed, freq, error, branch = _flutter_excess(case, modes=True)
     divergence = []
-    for phi in lm.GRIDS["divergence"]:
-        s, k = (case.analysis(case.wing(phi, shear=theory), ("divergence",)) for theory in (True, False))
+    for s, k in zip(*(_curve(case, "divergence", [case.wing(phi, shear=theory) for phi in lm.GRIDS["divergence"]])
+                      for theory in (True, False))):
         divergence.append(_ratio(k.divergence.speed, s.divergence.speed))
         error = max([error, *(float(r.error.divergence_speed) for r in (s, k) if r.divergence.found)])
     return {"speed": speed, "frequency": freq, "divergence": np.array(divergence), "branch": branch, "error": error}
