@@ -173,3 +173,41 @@ def test_a_sign_change_whose_branch_the_refinement_loses_is_tracked_across_the_s
         assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
         assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
     assert calls, "the case no longer loses the bracket: it tests nothing"
+
+
+def test_a_root_just_before_a_branch_loses_its_real_frequency_is_found():
+    """The paper wing (Kirchhoff, 45 deg sweep, phi = -30 deg): branch 2 goes neutral at k = 0.146 and its Re mu
+    reaches zero soon after, both inside one step of the k-grid (0.151 to 0.102), so g has the same sign at both
+    ends and no sign change shows. Im mu does change sign across the step: that marks a "pole" crossing, which is
+    tracked across the step. Missing it reported branch 4 at 650 m/s; a grid ten times as dense gives branch 2
+    at 352 m/s (measured: the two agree to 1e-10)."""
+    from wingaero.flutter import crossings
+    from wingaero.paper import load_paper_case
+    case = load_paper_case()
+    system = FlutterSystem(case.wing(-30.0, 45.0, "clean", shear=False), case.flow, Discretization(8))
+    grid = system.k_sweep(system.k_grid(case.max_speed))
+    assert any(c.kind == "pole" and c.branch == 1 for c in crossings(grid, case.max_speed)), "the case tests nothing"
+    dense = system.flutter(case.max_speed, points=240, pk_check=False, search="full")
+    assert dense.mode == 2
+    for search in ("full", "reduced"):
+        point = system.flutter(case.max_speed, search=search)
+        assert point.mode == 2, search
+        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
+        assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
+
+
+def test_a_sign_change_from_two_branches_swapped_in_one_step_is_tracked_again_with_more_points():
+    """The paper wing (Kirchhoff, 15 deg sweep, phi = -45 deg): across the k-grid's step 0.082-0.068 branches 2 and
+    3 coalesce and the tracking swaps them, so branch 2 shows a sign change that tracking branch 2 alone does not
+    reproduce, and branch 3's own crossing (k = 0.0717) shows none. The grid is then tracked again with points
+    inside that step. Before, no flutter was reported; grids two to sixteen times as dense give branch 3 at
+    625.9 m/s (measured: all agree to 3e-13)."""
+    from wingaero.paper import load_paper_case
+    case = load_paper_case()
+    system = FlutterSystem(case.wing(-45.0, 15.0, "clean", shear=False), case.flow, Discretization(8))
+    dense = system.flutter(case.max_speed, points=400, pk_check=False, search="full")
+    assert dense.mode == 3
+    for search in ("full", "reduced"):
+        point = system.flutter(case.max_speed, search=search)
+        assert point.mode == 3, search
+        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search

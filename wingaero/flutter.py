@@ -73,6 +73,8 @@ class Crossing:
 
     ``kind`` "root": g changes sign between ``bracket`` = (k[j + 1], k[j]). "hump": g has an interior
     maximum just below zero at k[j], so it may be positive somewhere in ``bracket`` = (k[j + 1], k[j - 1]).
+    "pole": at one end of ``bracket`` = (k[j + 1], k[j]) Re mu <= 0 (no real frequency) and Im mu changes sign
+    across it, so g = Im mu / Re mu may reach zero before Re mu does (:func:`_steps`).
     ``speed``: the lowest grid speed of the bracket [m/s]; ``branch``: 0-based; ``shape``: the branch's
     eigenvector at k[j], which the refinement follows.
     """
@@ -196,7 +198,7 @@ def _assignment_margins(start, shapes, sel):
 
 def decided(grid, limit, guard=GUARD):
     """Whether the truncation estimate of the :class:`ModalGrid` ``grid`` cannot change what :func:`crossings`
-    finds below the speed ``limit`` [m/s]: every sign of g and every comparison behind a hump holds for any
+    finds below the speed ``limit`` [m/s]: every sign of g and of Re mu and every comparison behind a hump holds for any
     change of g up to ``guard`` times ``g_change``, on this grid (the full search's grid may hold other bisection
     points), at every point that may lie below ``limit`` (where Re mu
     may reach ``reach`` / limit^2 for a change of mu up to ``guard`` times abs(``correction``)), and every
@@ -224,7 +226,8 @@ def decided(grid, limit, guard=GUARD):
         steps = np.vstack([low[:1], pair])
         if np.any(steps[:, crossing] & ~(grid.assignment_margin[:, crossing] > ASSIGNMENT_MARGIN)):
             return False
-        sure = np.isfinite(g) & (np.abs(g) > u)
+        # the sign of Re mu too: where it changes lies a pole (crossings), which the truncation must not move
+        sure = np.isfinite(g) & (np.abs(g) > u) & (np.abs(grid.mu.real) > guard * np.abs(grid.correction))
         if not np.all(sure[:-1] & sure[1:] | ~pair):
             return False
 
@@ -238,24 +241,40 @@ def decided(grid, limit, guard=GUARD):
         return bool(np.all(hump_sure | ~(low[:-2] | low[1:-1] | low[2:])))
 
 
+def _steps(g, speed):
+    """Where a branch's neutral point may lie between neighbouring grid points j and j + 1 (arrays (point, ...) of g
+    and speed, NaN where Re mu <= 0): ``root``, g changes sign between two points with real frequencies; ``pole``,
+    Re mu <= 0 at one end only and Im mu changes sign across the step (g = Im mu / Re mu has the same sign at both
+    ends), so that g may reach zero before Re mu does, between grid points too close to the pole to show it."""
+    g0, g1, V0, V1 = g[:-1], g[1:], speed[:-1], speed[1:]
+    with np.errstate(invalid="ignore"):
+        both = np.isfinite(g0) & np.isfinite(g1)
+        real0, real1 = np.isfinite(V0), np.isfinite(V1)
+        return both & real0 & real1 & (g0 * g1 <= 0) & (g0 != g1), both & (real0 ^ real1) & (g0 * g1 > 0)
+
+
 def crossings(grid, max_speed):
     """The :class:`Crossing` s of ``grid`` below ``max_speed``, branch by branch, in grid order.
 
-    Every sign change of g between k[j] and k[j + 1] is a root; every interior maximum of g at
-    k[j] just below zero, above -0.05, that is not a root is a hump.
+    Every sign change of g between k[j] and k[j + 1] is a root; every step into or out of Re mu <= 0 across
+    which Im mu changes sign is a pole (:func:`_steps`); every interior maximum of g at k[j] just below zero,
+    above -0.05, that is not a root is a hump.
     """
     g, V, k = grid.g, grid.speed, grid.k
     g0, g1, V0, V1 = g[:-1], g[1:], V[:-1], V[1:]
+    root, pole = _steps(g, V)
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(g0) & np.isfinite(g1) & np.isfinite(V0) & np.isfinite(V1) & (np.minimum(V0, V1) <= max_speed)
-        root = ok & (g0 * g1 <= 0) & (g0 != g1)
+        root &= ok
+        pole &= np.fmin(V0, V1) <= max_speed
         before = np.vstack([np.full((1, g.shape[1]), np.nan), g[:-2]])  # g[j - 1]
         hump = ok & ~root & np.isfinite(before) & (before < g0) & (g0 > g1) & (g0 > -0.05)
         v_before = np.vstack([np.full((1, g.shape[1]), np.nan), V[:-2]])
-        speed = np.where(root, np.minimum(V0, V1), np.where(V1 < v_before, V1, v_before))
-    return [Crossing(speed[j, m], m, "root", (k[j + 1], k[j]), grid.shapes[j][:, m]) if root[j, m]
-            else Crossing(speed[j, m], m, "hump", (k[j + 1], k[j - 1]), grid.shapes[j][:, m])
-            for m, j in zip(*np.nonzero((root | hump).T))]
+        speed = np.where(root | pole, np.fmin(V0, V1), np.where(V1 < v_before, V1, v_before))
+    kinds = np.where(root, "root", np.where(pole, "pole", "hump"))
+    return [Crossing(speed[j, m], m, str(kinds[j, m]), (k[j + 1], k[j - 1]) if kinds[j, m] == "hump" else (k[j + 1], k[j]),
+                     grid.shapes[j][:, m])
+            for m, j in zip(*np.nonzero((root | pole | hump).T))]
 
 
 #: a followed eigenpair (:func:`follow`) stands for a branch only while its shape matches the branch's
@@ -462,10 +481,9 @@ class FlutterSystem:
         omega, g = (a[:, 0] for a in self._k_branch(np.take_along_axis(mu, sel, axis=1)))
         shapes = np.take_along_axis(vec, sel[:, None, :], axis=2)[:, :, 0]
         best, evaluations = Root(None, None, None, 0), k.size
-        with np.errstate(invalid="ignore"):
-            changes = np.flatnonzero(np.isfinite(g[:-1] * g[1:]) & (g[:-1] * g[1:] <= 0) & (g[:-1] != g[1:]))
-        for j in changes:
-            root = self._k_root(k[j + 1], k[j], shapes[j])
+        root_steps, pole_steps = _steps(g, omega)
+        for j in np.flatnonzero(root_steps | pole_steps & (depth > 1)):
+            root = self._k_root(k[j + 1], k[j], shapes[j]) if root_steps[j] else Root(None, None, None, 0)
             if not root.found and depth > 1:
                 root = self._retracked_root(k[j + 1], k[j], shapes[j], depth - 1)
             evaluations += root.evaluations + root.found
@@ -514,37 +532,54 @@ class FlutterSystem:
             if not lost and decided(grid, max_speed if best is None else best.speed):
                 return self._finish(best, shape, evaluations + grid.k.size, max_speed, pk_check, "reduced")
             spent = evaluations + grid.k.size
-        grid = self.k_sweep(k)
-        best, shape, evaluations, _ = self._refine(grid, max_speed, branch)
-        return self._finish(best, shape, spent + evaluations + grid.k.size, max_speed, pk_check, "full")
+        for _ in range(RETRACK_DEPTH):
+            grid = self.k_sweep(k)
+            best, shape, evaluations, lost = self._refine(grid, max_speed, branch)
+            spent += evaluations + grid.k.size
+            if not lost:
+                break
+            # a sign change that no tracking of its branch reproduces: the grid's step swapped two branches (near a
+            # coalescence two shapes can match across a wide step); track every branch again with points inside it
+            inside = [np.geomspace(hi, lo, RETRACK_POINTS)[1:-1] for lo, hi in lost]
+            k = np.unique(np.concatenate([grid.k, *inside]))[::-1]
+        return self._finish(best, shape, spent, max_speed, pk_check, "full")
 
     def _refine(self, grid, max_speed, branch):
         """The lowest neutral point of the crossings of ``grid``, refined on the full discretization: the point (or
-        None), its shape, the eigenproblems spent, and whether a sign change of the grid was not found there."""
+        None), its shape, the eigenproblems spent, and the brackets of the sign changes of the grid (or positive humps)
+        below it that hold no root there."""
         candidates = [c for c in crossings(grid, max_speed) if branch is None or c.branch == branch - 1]
-        evaluations, best, shape, lost = 0, None, None, False
+        evaluations, best, shape, lost = 0, None, None, []
         for c in sorted(candidates, key=lambda c: c.speed):
             if best is not None and c.speed > best.speed:
                 break
-            k_lo, k_hi = c.bracket
-            if c.kind == "hump":  # is g positive anywhere between the grid points?
-                k_lo, n = self._hump(k_lo, k_hi, c.shape)
-                evaluations += n
-                if k_lo is None:
-                    continue
-            root = self._k_root(k_lo, k_hi, c.shape)
-            if not root.found:  # the branch's reference shape did not pick it at both ends: track it across the step
-                retracked = self._retracked_root(k_lo, k_hi, c.shape)
-                root = replace(retracked, evaluations=retracked.evaluations + root.evaluations)
+            root, expected = self._crossing_root(c)
             evaluations += root.evaluations
-            if not root.found:  # a sign change of the grid (or a positive hump) without a root there
-                lost = True
+            if not root.found:
+                lost += [c.bracket] if expected else []
                 continue
             vf = root.omega * self.b / (root.k * self.cos)
             if vf <= max_speed and (best is None or vf < best.speed):
                 best, shape = FlutterPoint(max_speed=max_speed, speed=float(vf), angular_frequency=float(root.omega),
                                            reduced_frequency=float(root.k), mode=int(c.branch + 1)), root.shape
         return best, shape, evaluations, lost
+
+    def _crossing_root(self, c):
+        """The :class:`Root` of one :class:`Crossing` on the full discretization, and whether one must exist: a sign
+        change of g, or a hump found positive, must hold a root; a pole may have none, or a hump stay negative."""
+        k_lo, k_hi = c.bracket
+        if c.kind == "pole":  # is there a root before Re mu reaches zero?
+            return self._retracked_root(k_lo, k_hi, c.shape), False
+        spent = 0
+        if c.kind == "hump":  # is g positive anywhere between the grid points?
+            k_lo, spent = self._hump(k_lo, k_hi, c.shape)
+            if k_lo is None:
+                return Root(None, None, None, spent), False
+        root = self._k_root(k_lo, k_hi, c.shape)
+        if not root.found:  # the branch's reference shape did not pick it at both ends: track it across the step
+            spent += root.evaluations
+            root = self._retracked_root(k_lo, k_hi, c.shape)
+        return replace(root, evaluations=root.evaluations + spent), True
 
     def _finish(self, best, shape, evaluations, max_speed, pk_check, search):
         if best is None:
