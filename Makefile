@@ -17,8 +17,8 @@ book: $(STAMP)  ## build the HTML book (re-executes every chapter)
 	$(BIN)/jupyter-book build . -W --keep-going
 	@echo "open _build/html/index.html"
 
-test: $(STAMP)  ## run the test suite
-	$(BIN)/python -m pytest
+test: $(STAMP)  ## run the test suite, a test file per core (pytest-xdist)
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 reproduce: $(STAMP)  ## regenerate every dataset in data/
 	$(BIN)/wingaero reproduce
