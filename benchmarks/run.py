@@ -108,22 +108,24 @@ def sweeps():
                   f"{int(ds.has_flutter.sum())} flutter, largest error {float(ds.discretization_error.max()):.1e}")
 
 
-def two_ply_map(step=1.0, jobs=2):
-    """The two-ply tailoring map of the paper wing (``wingaero.tailor.design_map``), both fibre angles -90:90 every
-    ``step`` degrees, four store configurations, on ``jobs`` processes: its wall time and cost a certified point."""
+def two_ply_map(row_step=1.0, jobs=2):
+    """The two-ply tailoring map of the paper wing (``wingaero.tailor.design_map``), four store configurations, on
+    ``jobs`` processes: the second ply's angle -90:90 every degree (the continued axis), the first's every
+    ``row_step`` degrees (1: the whole 181 x 181 map; 4: every fourth row, a quarter of it). Its wall time, and the
+    whole map's at the same cost a point."""
     from wingaero.cases import read_case_data
     from wingaero.paper import CASE_FILE
     from wingaero.studies.tailoring import laminate
     from wingaero.tailor import design_map
-    angles = np.arange(-90.0, 90.0 + 1e-9, step)
-    varies = [(f"section.plies.{i}.angle", angles) for i in range(2)]
+    rows, angles = np.arange(-90.0, 90.0 + 1e-9, row_step), np.arange(-90.0, 90.0 + 1e-9, 1.0)
+    varies = [("section.plies.0.angle", rows), ("section.plies.1.angle", angles)]
     t = time.perf_counter()
     ds = design_map(laminate(read_case_data(CASE_FILE), 2), varies, Engine(jobs))
     t = time.perf_counter() - t
     n = ds.flutter_speed.size
-    print(f"two-ply map, {angles.size} x {angles.size} designs x {ds.configuration.size} configurations = {n} certified "
-          f"points, {jobs} processes: {t:.0f} s ({1e3 * t * jobs / n:.1f} ms of one core a point); largest error "
-          f"{float(ds.discretization_error.max()):.1e}")
+    print(f"two-ply map, {rows.size} x {angles.size} designs x {ds.configuration.size} configurations = {n} certified "
+          f"points, {jobs} processes: {t:.0f} s ({1e3 * t * jobs / n:.1f} ms of one core a point; the 181 x 181 map at "
+          f"that cost: {t * 181 / rows.size / 60:.1f} min); largest error {float(ds.discretization_error.max()):.1e}")
 
 
 def eig_reference(repeat=7, number=200):
@@ -167,4 +169,7 @@ def points(rounds=3):
 
 if __name__ == "__main__":
     import sys
-    {"sweep": sweeps, "points": points, "map": two_ply_map}.get(sys.argv[1] if sys.argv[1:] else "", main)()
+    if sys.argv[1:2] == ["map"]:  # benchmarks/run.py map [ROW_STEP]
+        two_ply_map(float(sys.argv[2]) if sys.argv[2:] else 1.0)
+    else:
+        {"sweep": sweeps, "points": points}.get(sys.argv[1] if sys.argv[1:] else "", main)()
