@@ -247,8 +247,10 @@ def test_ctrl_c_during_a_sweep_says_what_was_kept_and_exits_130(tmp_path, existi
     out = tmp_path / "out.nc"
     if existing:
         out.write_bytes(b"the previous sweep")
+    # as from a terminal: a test run started in the background (`make test &`) ignores SIGINT, and so would the child
     proc = subprocess.Popen([sys.executable, "-m", "wingaero", "sweep", "goland", "--vary", "flow.density=0.5:1.2:0.001",
-                             "-o", str(out), "--jobs", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "-o", str(out), "--jobs", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 120
         while _cpu_seconds(proc.pid) < 4.0:
