@@ -154,6 +154,16 @@ def test_following_eigenpairs_finds_what_the_whole_eigenproblem_finds(configurat
     assert np.max(np.abs(followed[ok] / whole[ok] - 1), initial=0.0) < 1e-10
 
 
+def _both_searches_give(system, max_speed, dense, pk=True):
+    """The default k-grid's point, by the full and by the reduced search, is ``dense``'s (a denser grid's)."""
+    for search in ("full", "reduced"):
+        point = system.flutter(max_speed, search=search)
+        assert point.mode == dense.mode, search
+        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
+        if pk:
+            assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
+
+
 def test_a_sign_change_whose_branch_the_refinement_loses_is_tracked_across_the_step(monkeypatch):
     """A calibration wing where branch 2's sign change lies in a grid step too wide for its reference shape to
     pick the branch at both ends (k 0.0934-0.1026): the step is tracked on a finer grid and the root found there.
@@ -167,11 +177,8 @@ def test_a_sign_change_whose_branch_the_refinement_loses_is_tracked_across_the_s
     calls = []
     retrack = FlutterSystem._retracked_root
     monkeypatch.setattr(FlutterSystem, "_retracked_root", lambda self, *a, **kw: calls.append(a) or retrack(self, *a, **kw))
-    for search in ("full", "reduced"):
-        point = system.flutter(case.max_speed, search=search)
-        assert point.mode == dense.mode == 2, search
-        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
-        assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
+    assert dense.mode == 2
+    _both_searches_give(system, case.max_speed, dense)
     assert calls, "the case no longer loses the bracket: it tests nothing"
 
 
@@ -189,11 +196,7 @@ def test_a_root_just_before_a_branch_loses_its_real_frequency_is_found():
     assert any(c.kind == "pole" and c.branch == 1 for c in crossings(grid, case.max_speed)), "the case tests nothing"
     dense = system.flutter(case.max_speed, points=240, pk_check=False, search="full")
     assert dense.mode == 2
-    for search in ("full", "reduced"):
-        point = system.flutter(case.max_speed, search=search)
-        assert point.mode == 2, search
-        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
-        assert point.pk_speed == pytest.approx(point.speed, rel=1e-6), search
+    _both_searches_give(system, case.max_speed, dense)
 
 
 def test_a_sign_change_from_two_branches_swapped_in_one_step_is_tracked_again_with_more_points():
@@ -207,7 +210,4 @@ def test_a_sign_change_from_two_branches_swapped_in_one_step_is_tracked_again_wi
     system = FlutterSystem(case.wing(-45.0, 15.0, "clean", shear=False), case.flow, Discretization(8))
     dense = system.flutter(case.max_speed, points=400, pk_check=False, search="full")
     assert dense.mode == 3
-    for search in ("full", "reduced"):
-        point = system.flutter(case.max_speed, search=search)
-        assert point.mode == 3, search
-        assert point.speed == pytest.approx(dense.speed, rel=1e-8), search
+    _both_searches_give(system, case.max_speed, dense, pk=False)

@@ -129,8 +129,10 @@ GUARD = 3.0
 
 
 #: a sign change of the k-grid whose root :meth:`FlutterSystem._k_root` cannot follow (the branch's shape changes so much
-#: across the step that its reference shape picks another eigenvalue at the far end) is tracked across the step on
-#: this many points, again where that is lost too, as often as RETRACK_DEPTH times (:meth:`FlutterSystem._retracked_root`)
+#: across the step that its reference shape picks another eigenvalue at the far end), and a pole step (:func:`_steps`),
+#: is tracked across the step on this many points, again where that is lost too, as often as RETRACK_DEPTH times
+#: (:meth:`FlutterSystem._retracked_root`); a sign change still lost re-tracks the whole grid with those points inside
+#: its step, as often (:meth:`FlutterSystem.flutter`)
 RETRACK_POINTS, RETRACK_DEPTH = 9, 3
 
 
