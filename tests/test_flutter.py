@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from wingaero import refine
 from wingaero.aerodynamics import Flow
 from wingaero.flutter import FlutterSystem, flutter_point
 from wingaero.galerkin import Discretization
@@ -114,7 +115,7 @@ def test_hump_mode_is_caught_whatever_the_grid():
 
 def test_followed_eigenpair_is_the_eigenproblem_s_nearest():
     """Rayleigh-quotient iteration from a perturbed eigenvector settles on the eigenpair numpy finds."""
-    from wingaero.flutter import follow
+    from wingaero.tracking import follow
     rng = np.random.default_rng(3)
     C = rng.normal(size=(12, 12)) + 1j * rng.normal(size=(12, 12))
     mu, vec = np.linalg.eig(C)
@@ -133,7 +134,7 @@ def test_following_eigenpairs_finds_what_the_whole_eigenproblem_finds(configurat
     """Every local refinement (Brent, humps, the finer levels' secant, p-k) on followed eigenpairs against the same
     refinement with every eigenproblem solved whole (FOLLOW_MAC above 1 refuses every followed pair): a
     consistency check on the same matrices. Measured: flutter and p-k speeds agree to 5e-14 on 213 wings."""
-    import wingaero.flutter as flutter
+    from wingaero import tracking
     from wingaero.convergence import certified_analysis
     from wingaero.paper import load_paper_case
     case = load_paper_case()
@@ -146,7 +147,7 @@ def test_following_eigenpairs_finds_what_the_whole_eigenproblem_finds(configurat
         return modes, speeds
 
     followed_modes, followed = results()
-    monkeypatch.setattr(flutter, "FOLLOW_MAC", 1.01)
+    monkeypatch.setattr(tracking, "FOLLOW_MAC", 1.01)
     whole_modes, whole = results()
     assert followed_modes == whole_modes
     assert np.array_equal(np.isnan(followed), np.isnan(whole))
@@ -175,8 +176,8 @@ def test_a_sign_change_whose_branch_the_refinement_loses_is_tracked_across_the_s
     system = FlutterSystem(case.wing(20.0, 45.0, "tip store"), case.flow, Discretization(8))
     dense = system.flutter(case.max_speed, points=240, pk_check=False, search="full")
     calls = []
-    retrack = FlutterSystem._retracked_root
-    monkeypatch.setattr(FlutterSystem, "_retracked_root", lambda self, *a, **kw: calls.append(a) or retrack(self, *a, **kw))
+    retrack = refine.retracked_root
+    monkeypatch.setattr(refine, "retracked_root", lambda *a, **kw: calls.append(a) or retrack(*a, **kw))
     assert dense.mode == 2
     _both_searches_give(system, case.max_speed, dense)
     assert calls, "the case no longer loses the bracket: it tests nothing"
@@ -188,7 +189,7 @@ def test_a_root_just_before_a_branch_loses_its_real_frequency_is_found():
     ends and no sign change shows. Im mu does change sign across the step: that marks a "pole" crossing, which is
     tracked across the step. Missing it reported branch 4 at 650 m/s; a grid ten times as dense gives branch 2
     at 352 m/s (measured: the two agree to 1e-10)."""
-    from wingaero.flutter import crossings
+    from wingaero.kmethod import crossings
     from wingaero.paper import load_paper_case
     case = load_paper_case()
     system = FlutterSystem(case.wing(-30.0, 45.0, "clean", shear=False), case.flow, Discretization(8))

@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 
 from wingaero.cases import parse_case
-from wingaero.flutter import GUARD, FlutterSystem, decided
+from wingaero.flutter import FlutterSystem
 from wingaero.galerkin import Discretization
+from wingaero.kmethod import GUARD, decided
 from wingaero.paper import load_paper_case
+from wingaero.refine import lowest_point
 from wingaero.studies.numerical import plate_with_tip_store, reduced_search_check
 
 
@@ -132,7 +134,7 @@ def test_a_branch_swap_at_a_coalescence_sends_it_to_the_full_search():
     system = FlutterSystem(dict(case.configurations)["tip store"], case.flow, Discretization(8))
     full = system.flutter(case.max_speed, pk_check=False, search="full")
     grid = system.modal_sweep(system.k_grid(case.max_speed))
-    unguarded, _, _, _ = system._refine(grid, case.max_speed, None)
+    unguarded, _, _, _ = lowest_point(system, grid, case.max_speed, None)
     assert unguarded.speed == pytest.approx(full.speed, rel=1e-10) and unguarded.mode != full.mode
     assert not decided(grid, full.speed)
     point = system.flutter(case.max_speed, pk_check=False)
@@ -143,7 +145,7 @@ def test_a_branch_swap_at_a_coalescence_sends_it_to_the_full_search():
 def test_a_hump_below_the_flutter_speed_is_refined_alike(phi):
     """The paper wing near its flutter-boundary jump: the critical branch humps below its crossing, and the hump is
     maximised on the full discretization whichever grid found it."""
-    from wingaero.flutter import crossings
+    from wingaero.kmethod import crossings
     paper = load_paper_case()
     system = FlutterSystem(paper.wing(phi, 0.0, "clean"), paper.flow, Discretization(8))
     full = system.flutter(paper.max_speed, pk_check=False, search="full")

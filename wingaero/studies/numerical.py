@@ -12,6 +12,7 @@ from ..datasets import finalize
 from ..flutter import FlutterSystem
 from ..cases import assign, load_case, parse_case, read_case_data
 from ..galerkin import Discretization, GalerkinModel, field_bases
+from ..kmethod import k_branch
 from ..paper import load_paper_case
 from ..results import FLUTTER_ERRORS
 from ..schema import collect
@@ -210,11 +211,11 @@ def reduced_search_check(terms=8, modes=None):
         mac = np.abs(np.swapaxes(vec, 1, 2).conj() @ grid.shapes) ** 2 / np.linalg.norm(grid.shapes, axis=1, keepdims=True) ** 2
         best = np.argmax(mac, axis=1)  # (point, branch)
         matched = np.take_along_axis(mac, best[:, None, :], axis=1)[:, 0] >= MATCHED
-        omega, g_full = system._k_branch(np.take_along_axis(mu, best, axis=1))
+        omega, g_full = k_branch(np.take_along_axis(mu, best, axis=1))
         speed = omega * system.b / (grid.k[:, None] * system.cos)
         full = system.flutter(max_speed, pk_check=False, search="full")
         reduced = system.flutter(max_speed, pk_check=False)
-        g_reduced = system._k_branch(grid.mu - grid.correction)[1]
+        g_reduced = k_branch(grid.mu - grid.correction)[1]
         below = np.isfinite(speed) & (speed <= max_speed) & np.isfinite(grid.g)
         keep = below & matched
         limit = full.speed if full.found else max_speed

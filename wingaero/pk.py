@@ -1,0 +1,164 @@
+r"""The p-k method: the roots p of the reduced system at given speeds, iterated to a consistent reduced frequency.
+
+For given :math:`V` the reduced system, Eq. (20), is written for the motion :math:`a\,e^{pt}`,
+
+.. math::
+
+    p^2 M a + \left[K - \left(\frac{V \cos\Lambda}{b}\right)^2 k^2 A(k)\right] a = 0, \qquad
+    k = \frac{b\,\mathrm{Im}\,p}{V \cos\Lambda},
+
+and :math:`k` is iterated to consistency with the root. The damping :math:`2\,\mathrm{Re}\,p / \mathrm{Im}\,p` is
+the counterpart of the k-method's :math:`g` (positive: unstable), zero at the same flutter point, which makes the
+p-k root a check of the k-method's (:func:`pk_flutter`) and the source of the V-g diagrams (:func:`vg_dataset`).
+Branches are followed by their shapes (:mod:`wingaero.tracking`).
+
+The functions but :func:`pk_matrix` take the ``system`` (a :class:`wingaero.flutter.FlutterSystem`) whose
+matrices they solve.
+"""
+import numpy as np
+import scipy.optimize
+import xarray as xr
+
+from .tracking import best_match, confirms
+
+
+def pk_matrix(K, M, loads, rate, k):
+    r"""The matrix :math:`S^{-1} M`, stacked over ``k``, whose eigenvalues :math:`\lambda = -1/p^2` give the
+    roots :math:`p` of :math:`p^2 M + S = 0` with :math:`S = K - (V \cos\Lambda / b)^2 k^2 A(k)`: as well
+    conditioned as :math:`K` whatever the conditioning of :math:`M` (short elements, heavy stores).
+
+    Parameters
+    ----------
+    K, M : numpy.ndarray
+        Stiffness and mass matrices (n, n).
+    loads : callable
+        k -> A(k), stacked over the shape of k (n, n each) [kg].
+    rate : float
+        :math:`V \cos\Lambda / b` [1/s].
+    k : numpy.ndarray
+        Reduced frequencies [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., n, n), stacked over ``k``.
+    """
+    k = np.asarray(k, float)
+    S = K - rate ** 2 * k[..., None, None] ** 2 * loads(k)
+    return np.linalg.solve(S, np.broadcast_to(M, S.shape))
+
+
+def _p(lam):
+    """The root p (Im p >= 0) of an eigenvalue lambda = -1/p^2 of :func:`pk_matrix`."""
+    p = np.sqrt(-1 / np.where(lam == 0, 1e-300, lam) + 0j)
+    return np.where(p.imag < 0, -p, p)
+
+
+def pk_track(system, speed, omega, ref, tol=1e-10, iterations=40, follow=True):
+    r"""Converge the p-k iteration at ``speed`` for branches starting at ``omega`` with shapes ``ref``.
+
+    For each branch, :math:`\omega` is the root of :math:`f(\omega) = \mathrm{Im}\, p(k(\omega)) - \omega` with
+    :math:`k = \omega b / (V \cos\Lambda)`; the plain fixed-point step is accelerated by the
+    secant method and a branch drops out of the batch once :math:`|f| \le` ``tol`` :math:`\omega`. With
+    ``follow`` each step follows the branch's eigenpair from the step before
+    (:func:`wingaero.tracking.follow`), and the last step's choice is confirmed on the whole eigenproblem
+    (else the whole iteration is redone on whole eigenproblems). Returns p (branch,) and the shapes.
+    """
+    omega = np.array(omega, float)
+    start = omega.copy(), np.array(ref, dtype=complex)
+    ref = start[1].copy()
+    last = [None] * omega.size  # each branch's last step: (k, shape it was chosen against, lambda)
+    p_sel = omega * 1j
+    prev = np.full((2, omega.size), np.nan)  # previous omega and f
+    todo = np.arange(omega.size)
+    for _ in range(iterations):
+        k = np.maximum(omega[todo], 1e-9) * system.b / (speed * system.cos)
+        C = system.pk_matrix(speed, k)
+        for n, i in enumerate(todo):  # each branch's root followed from its last (lambda = -1/p^2, shape)
+            chosen_against = ref[:, i].copy()
+            lam, ref[:, i] = best_match(C[n], chosen_against, (-1 / p_sel[i] ** 2, chosen_against) if follow else None)
+            p_sel[i], last[i] = _p(lam), (k[n], chosen_against, lam)
+        w, f = omega[todo], p_sel[todo].imag - omega[todo]
+        done = np.abs(f) <= tol * np.maximum(np.abs(p_sel[todo].imag), 1.0)
+        w0, f0 = prev[0, todo], prev[1, todo]
+        slope = (f - f0) / (w - w0)
+        secant = np.isfinite(slope) & (np.abs(slope + 1) > 1e-3) & (slope < 0.5)
+        step = np.where(secant, w - f / np.where(secant, slope, 1.0), w + f)
+        prev[:, todo] = w, f
+        omega[todo] = np.where(done, w, step)
+        todo = todo[~done]
+        if todo.size == 0:
+            break
+    if follow:
+        C = system.pk_matrix(speed, np.array([k for k, _, _ in last]))
+        if not all(confirms(C[i], r, lam) for i, (_, r, lam) in enumerate(last)):
+            return pk_track(system, speed, *start, tol, iterations, follow=False)
+    return p_sel, ref
+
+
+def pk_sweep(system, speeds, branches=None):
+    """p-k roots of the lowest ``branches`` (default: the tracked ones) on an increasing speed grid: p (speed, mode)."""
+    n = system.n_modes if branches is None else min(branches, system.n_modes)
+    omega = system.omega_vacuum[:n].copy()
+    ref = system.vacuum_shapes[:, :n].astype(complex)
+    out = np.empty((len(speeds), n), dtype=complex)
+    for j, V in enumerate(speeds):
+        if j >= 2:  # start from the straight line through the last two roots: fewer iterations
+            t = (V - speeds[j - 1]) / (speeds[j - 1] - speeds[j - 2])
+            guess = out[j - 1].imag + t * (out[j - 1].imag - out[j - 2].imag)
+            omega = np.where(guess > 0, guess, out[j - 1].imag)
+        p, ref = pk_track(system, V, omega, ref)
+        out[j] = p
+        omega = p.imag
+    return out
+
+
+def pk_flutter(system, speed, omega, vec):
+    """Zero of the p-k damping 2 Re(p)/Im(p) near a k-method flutter point (secant iteration): the speed [m/s] and
+    circular frequency [rad/s].
+
+    Returns (None, None) if p-k does not find a neutral point within 2 % of ``speed``.
+    """
+    ref = vec[:, None]
+
+    def damping(V):
+        if not (np.isfinite(V) and abs(V / speed - 1) < 0.5):  # a secant step far off: no neutral point here
+            raise RuntimeError("p-k left the neighbourhood of the k-method point")
+        p, _ = pk_track(system, V, [omega], ref)
+        return 2 * p[0].real / p[0].imag
+
+    try:
+        V = scipy.optimize.newton(damping, speed, x1=speed * (1 + 1e-4), tol=1e-10 * speed, maxiter=30)
+    except (RuntimeError, np.linalg.LinAlgError):
+        return None, None
+    if not abs(V / speed - 1) < 0.02:
+        return None, None
+    p, _ = pk_track(system, V, [omega], ref)
+    return float(V), float(p[0].imag)
+
+
+def vg_dataset(system, speeds, omega_h=None, roots=None):
+    """V-g and V-f of the tracked branches (p-k), dims ``speed`` and ``mode``.
+
+    ``roots``: p (speed, branch) already computed (e.g. certified); else p-k here.
+    """
+    speeds = np.asarray(speeds, float)
+    p = pk_sweep(system, speeds) if roots is None else np.asarray(roots)
+    omega_h = system.omega_vacuum[0] if omega_h is None else omega_h
+    b = system.b
+    mode = np.arange(1, p.shape[1] + 1)
+    ds = xr.Dataset(
+        {"frequency": (("speed", "mode"), p.imag / (2 * np.pi), {"units": "Hz", "long_name": "branch frequency"}),
+         "angular_frequency": (("speed", "mode"), p.imag, {"units": "rad s-1", "long_name": "branch circular frequency"}),
+         "damping": (("speed", "mode"), 2 * p.real / p.imag,
+                     {"units": "1", "long_name": "damping g = 2 Re(p)/Im(p), positive unstable"}),
+         "growth_rate": (("speed", "mode"), p.real, {"units": "s-1", "long_name": "Re(p), positive unstable"}),
+         "speed_parameter": ("speed", speeds / (b * omega_h), {"units": "1", "long_name": "lambda = V/(b omega_h)"}),
+         "frequency_parameter": (("speed", "mode"), p.imag / omega_h, {"units": "1", "long_name": "Omega = omega/omega_h"}),
+         "delta": (("speed", "mode"), p.real / omega_h, {"units": "1", "long_name": "delta = Re(p)/omega_h, positive unstable"}),
+         "vacuum_frequency": ("mode", system.omega_vacuum[: mode.size] / (2 * np.pi),
+                              {"units": "Hz", "long_name": "in-vacuo frequency of the branch"})},
+        coords={"speed": ("speed", speeds, {"units": "m s-1", "long_name": "free-stream speed V"}),
+                "mode": ("mode", mode, {"units": "1", "long_name": "branch, numbered by in-vacuo frequency"})})
+    ds.attrs["omega_h"] = float(omega_h)
+    return ds
