@@ -62,7 +62,7 @@ class FlutterSystem:
         self._Kinv_A = (self._Kinv @ self.aero.term_matrices).reshape(len(self.aero.term_matrices), -1)
         self.b = wing.semichord
         self.cos = np.cos(wing.sweep_rad)
-        #: K^-1 M on the in-vacuo modes (K-normalised): 1/omega_i^2 [s²]
+        #: K^-1 M on the in-vacuo modes (K-normalised), 1/omega_i^2 [s²]
         self.modal_flexibility = 1 / w2
 
     @cached_property
