@@ -14,7 +14,8 @@ reach :math:`g = 0` is a :class:`Crossing`, refined by :mod:`wingaero.refine`. T
 lowest in-vacuo modes (:func:`modal_sweep`), with the truncation's effect estimated, and trusted only where that
 estimate cannot change a crossing (:func:`decided`).
 
-The functions take the ``system`` (a :class:`wingaero.flutter.FlutterSystem`) whose matrices they solve.
+The grid's functions (:func:`k_grid`, :func:`k_sweep`, :func:`modal_sweep`) take the ``system`` (a
+:class:`wingaero.flutter.FlutterSystem`) whose matrices they solve.
 """
 from dataclasses import dataclass
 

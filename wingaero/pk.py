@@ -12,7 +12,7 @@ the counterpart of the k-method's :math:`g` (positive: unstable), zero at the sa
 p-k root a check of the k-method's (:func:`pk_flutter`) and the source of the V-g diagrams (:func:`vg_dataset`).
 Branches are followed by their shapes (:mod:`wingaero.tracking`).
 
-The functions but :func:`pk_matrix` take the ``system`` (a :class:`wingaero.flutter.FlutterSystem`) whose
+All functions but :func:`pk_matrix` take the ``system`` (a :class:`wingaero.flutter.FlutterSystem`) whose
 matrices they solve.
 """
 import numpy as np
