@@ -194,3 +194,62 @@ def test_findings_lead_with_what_did_not_reproduce(data):
     box = figure_box(rows, ("10",), "clockwise")
     assert "**fitted**" in box and "mirror image" in box and box.startswith(":::{admonition}")
     assert "mirror image" not in figure_box(rows, ("10",), "counter-clockwise")
+
+
+@pytest.fixture(scope="module")
+def lattice():
+    from wingaero.reproduce import load
+    return load(claims.AERODYNAMICS_DATASET)
+
+
+def under(name, lattice):
+    return next(r for r in claims.evaluate_aerodynamics(lattice) if r["name"] == name)
+
+
+def test_the_lattice_dataset_decides_the_flutter_claims_and_says_why_not_the_rest(lattice):
+    rows = claims.evaluate_aerodynamics(lattice)
+    assert [r["name"] for r in rows] == [c.name for c in CLAIMS]
+    for r in rows:
+        assert r["decidable"] == (r["name"] not in claims.NOT_FROM_AERODYNAMICS_DATASET)
+        assert (r["reason"] is None) == r["decidable"]
+        for model in ("strip", "doublet-lattice"):
+            assert (r[model] is None) != r["decidable"]
+            assert r[model] is None or r[model]["verdict"] in VERDICTS
+    assert {r["name"] for r in rows if r["decidable"]} >= {"tip_store_mode3_band", "no_jump_at_45_sweep"}
+
+
+def test_the_lattice_datasets_strip_slice_decides_as_the_figure_datasets_on_its_grid(data, lattice):
+    """The same criterion on the same numbers: the strip slice against the figure datasets at its ply angles."""
+    phis = lattice.ply_angle.values
+    thinned = {**data, **{name: data[name].sel(ply_angle=phis) for name in claims.FIGURE_SLICES}}
+    for c, r in zip(CLAIMS, claims.evaluate_aerodynamics(lattice)):
+        if r["decidable"]:
+            assert r["strip"]["verdict"] == c.verdict(decide(c.name, thinned)), c.name
+
+
+def test_a_lattice_verdict_follows_the_lattice_numbers(lattice):
+    """Mode 3 made critical with the tip store at 45 deg sweep under the lattice alone: its verdict turns, strip's stays."""
+    name = "no_jump_at_45_sweep"
+    assert under(name, lattice)["doublet-lattice"]["verdict"] == "reproduced"
+    ds = lattice.copy(deep=True)
+    ds["flutter_mode"].loc[dict(aerodynamics="doublet-lattice", sweep=45.0, configuration="tip store")] = 3
+    row = under(name, ds)
+    assert row["doublet-lattice"]["verdict"] == "not" and row["strip"]["verdict"] == "reproduced"
+    ds["flutter_mode"].loc[dict(aerodynamics="doublet-lattice", sweep=0.0, configuration="tip store")] = 2
+    assert under("tip_store_mode3_band", ds)["doublet-lattice"]["verdict"] == "not"
+
+
+def test_a_claim_needing_a_sweep_the_dataset_lacks_is_not_decided(lattice):
+    row = under("mode2_critical_at_45_sweep", lattice.sel(sweep=[0.0, 30.0]))
+    assert not row["decidable"] and "fig11_12_store_flutter" in row["reason"] and row["strip"] is None
+
+
+def test_claims_command_adds_the_lattice_verdicts_under_a_new_key(capsys):
+    from wingaero.cli import main
+    assert main(["claims", "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert main(["claims", "--json", "--lattice"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [{k: v for k, v in r.items() if k != "aerodynamics"} for r in rows] == plain
+    a = next(r for r in rows if r["name"] == "tip_store_mode3_band")["aerodynamics"]
+    assert a["dataset"] == "doublet_lattice" and a["decidable"] and a["doublet-lattice"]["verdict"] in VERDICTS

@@ -609,6 +609,127 @@ def evaluate(datasets, figures=None):
     return rows
 
 
+# --- the claims under another aerodynamic model: the dataset doublet_lattice -------------------------------------
+
+#: the dataset that holds the paper wing's flutter under both aerodynamic models (:mod:`wingaero.studies.lattice`)
+AERODYNAMICS_DATASET = "doublet_lattice"
+_KIRCHHOFF_ONLY = "it compares the Kirchhoff theory with the shear model; the dataset holds the shear model alone"
+_IN_VACUO = "it reads in-vacuo vibration, which no aerodynamic model enters"
+#: the claims the dataset :data:`AERODYNAMICS_DATASET` cannot decide, and why: it holds the shear model's flutter
+#: (speed, frequency, branch) and divergence of the paper wing swept back 0-45 deg, over phi = 0-90 deg
+NOT_FROM_AERODYNAMICS_DATASET = {
+    "forward_sweep_narrows_divergence_free_range": "it compares forward-swept wings (Lambda = -15, -30 deg); the "
+                                                   "dataset's wings are swept back",
+    "kirchhoff_overestimates_divergence": _KIRCHHOFF_ONLY,
+    "stores_do_not_change_divergence": "its criterion recomputes one wing (phi = 20, Lambda = -30 deg) to 1e-8, "
+                                       "finer than the dataset's error estimates",
+    "warping_restraint_raises_frequencies": _IN_VACUO,
+    "stores_lower_frequencies": _IN_VACUO,
+    "offset_stores_break_ply_symmetry": _IN_VACUO + ", and negative ply angles",
+    "stores_and_ply_angle_shift_node_lines": _IN_VACUO,
+    "kirchhoff_overestimates_flutter_speed": _KIRCHHOFF_ONLY,
+    "kirchhoff_overestimates_flutter_frequency": _KIRCHHOFF_ONLY,
+    "hump_mode_switch": "it reads the p-k damping curves of phi = 0-20 deg; the dataset holds flutter points only",
+    "clean_mode2_below_tip_store_mode2": "it reads the p-k damping curves at phi = 6 deg; the dataset holds flutter "
+                                         "points only",
+}
+#: the figure datasets a flutter claim reads, as slices (sweep [deg], configuration) of :data:`AERODYNAMICS_DATASET`
+FIGURE_SLICES = {"fig06_07_clean_flutter": (None, "clean"), "fig08_09_store_flutter": (0.0, None),
+                 "fig11_12_store_flutter": (45.0, None)}
+
+
+class NotInDataset(LookupError):
+    """A claim asked for a figure dataset that the aerodynamic model's dataset does not hold."""
+
+
+class _Slices(dict):
+    def __missing__(self, name):
+        raise NotInDataset(f"the dataset holds no slice of {name}")
+
+    def get(self, name, default=None):  # the context datasets (CONTEXT) are none of the dataset's slices
+        return super().get(name, default)
+
+
+def figure_slices(dataset, aerodynamics):
+    """The figure datasets the flutter claims read, as slices of one aerodynamic model of ``dataset``.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        The dataset :data:`AERODYNAMICS_DATASET` (flutter over ``aerodynamics``, ``sweep``, ``configuration`` and
+        ``ply_angle``, the shear model).
+    aerodynamics : str
+        One of its ``aerodynamics`` (``"strip"``, ``"doublet-lattice"``).
+
+    Returns
+    -------
+    dict
+        Figure dataset name (:data:`FIGURE_SLICES`, those whose sweep angle the dataset holds) to an
+        :class:`xarray.Dataset` with the variables the claims read: ``flutter_speed`` [m/s],
+        ``flutter_speed_parameter`` λ_F = V_F / (b ω_h), ``flutter_frequency_parameter`` Ω_F = ω_F / ω_h,
+        ``flutter_mode`` and ``has_flutter``, with ω_h and b those of the figure datasets (the dataset's
+        ``parameters``); the clean wing's slice has the ``theory`` coordinate :data:`SHEAR`.
+    """
+    import json
+    import xarray as xr
+    one = dataset.sel(aerodynamics=aerodynamics)
+    parameters = json.loads(dataset.attrs["parameters"])
+    wh, b = parameters["omega_h_rad_s"], 0.5 * parameters["paper_case"]["chord"]
+    flutter = xr.Dataset({"flutter_speed": one.flutter_speed, "flutter_speed_parameter": one.flutter_speed / (b * wh),
+                          "flutter_frequency_parameter": one.flutter_angular_frequency / wh,
+                          "flutter_mode": one.flutter_mode, "has_flutter": one.flutter_mode > 0})
+    out = _Slices()
+    for name, (sweep, configuration) in FIGURE_SLICES.items():
+        if sweep is not None and sweep not in flutter.sweep.values:
+            continue
+        s = flutter if sweep is None else flutter.sel(sweep=sweep, drop=True)
+        s = s if configuration is None else s.sel(configuration=configuration, drop=True).expand_dims(theory=[SHEAR])
+        out[name] = s
+    return out
+
+
+def evaluate_aerodynamics(dataset):
+    """Every claim decided on each aerodynamic model of :data:`AERODYNAMICS_DATASET`, or why it cannot be.
+
+    A decidable claim runs its own ``decide`` (the same criterion, the same code) on :func:`figure_slices` of each
+    model, on the dataset's ply-angle grid within the figure's range (:data:`PLY_RANGES`), so that a verdict that
+    changes between the models changes with the aerodynamics, not with the grid. The claims of
+    :data:`NOT_FROM_AERODYNAMICS_DATASET`, and those asking for a slice the dataset lacks (a coarse grid's missing
+    sweep angle), are not decided.
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        The dataset :data:`AERODYNAMICS_DATASET`.
+
+    Returns
+    -------
+    list of dict
+        One per claim of :data:`CLAIMS`: ``name``, ``decidable`` (bool), ``reason`` (why not; None when decidable),
+        ``ply_angles`` (the dataset's ply angles the claim read, 'LO to HI deg every STEP deg'; None when not
+        decidable) and, per model (the dataset's ``aerodynamics``: ``"strip"``, ``"doublet-lattice"``), a dict
+        of ``number`` and ``verdict`` (:meth:`Claim.verdict`), or None when not decidable.
+    """
+    models = [str(m) for m in dataset.aerodynamics.values]
+    slices = {m: figure_slices(dataset, m) for m in models}
+    step = float(np.diff(dataset.ply_angle.values[:2])[0]) if dataset.ply_angle.size > 1 else None
+    rows = []
+    for c in CLAIMS:
+        row = {"name": c.name, "decidable": False, "reason": NOT_FROM_AERODYNAMICS_DATASET.get(c.name),
+               "ply_angles": None, **dict.fromkeys(models)}
+        if row["reason"] is None:
+            try:
+                for m in models:
+                    selection = Selection(slices[m], PLY_RANGES)
+                    number, decided = c.decide(selection)
+                    row[m] = {"number": number, "verdict": c.verdict(decided)}
+                row.update(decidable=True, ply_angles=f"{selection.span()} every {step:g} deg")
+            except NotInDataset as missing:
+                row.update(reason=str(missing), **dict.fromkeys(models))
+        rows.append(row)
+    return rows
+
+
 class _Datasets(Mapping):
     """The claims' datasets by name, each read (or computed) when a claim first asks for it."""
 

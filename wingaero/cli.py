@@ -373,13 +373,19 @@ def _main(argv, before):
     p.set_defaults(outputs=lambda args: [args.plot, args.animate])
     c = sub.add_parser("claims", help="the paper's claims with their criteria, deciding numbers and verdicts")
     c.add_argument("--json", action="store_true", help="print a JSON array of claims")
+    c.add_argument("--lattice", action="store_true", help="also decide each claim on the dataset doublet_lattice, "
+                   "under strip theory and the doublet lattice on its ply-angle grid (key 'aerodynamics')")
     for add in (_reproduce_parser, _sweep_parser, _tailor_parser, _envelope_parser, _cite_parser):
         add(sub)
     args = parser.parse_args(argv)
     before.update({Path(f): _stamp(f) for f in getattr(args, "outputs", lambda args: [])(args) if f is not None})
     if args.command == "claims":
-        from .claims import evaluate, load_datasets
+        from .claims import AERODYNAMICS_DATASET, evaluate, evaluate_aerodynamics, load_datasets
         rows = evaluate(load_datasets())
+        if args.lattice:
+            from .reproduce import load
+            for r, a in zip(rows, evaluate_aerodynamics(load(AERODYNAMICS_DATASET))):
+                r["aerodynamics"] = {"dataset": AERODYNAMICS_DATASET, **{k: v for k, v in a.items() if k != "name"}}
         if args.json:
             print(json.dumps(rows))
         else:
@@ -390,6 +396,13 @@ def _main(argv, before):
                     print(f"    context: {r['context']}")
                 if r["ply_angles_all"] != r["ply_angles"]:
                     print(f"    over every computed ply angle ({r['ply_angles_all']}): {r['number_all']}")
+                a = r.get("aerodynamics")
+                if a and not a["decidable"]:
+                    print(f"    not decidable from {a['dataset']}: {a['reason']}")
+                elif a:
+                    for model in ("strip", "doublet-lattice"):
+                        print(f"    {a['dataset']}, {model}, phi = {a['ply_angles']}: [{a[model]['verdict']}] "
+                              f"{a[model]['number']}")
         return 0
     if args.command == "analyze" and args.list:
         for name in EXAMPLES:
