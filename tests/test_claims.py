@@ -241,7 +241,7 @@ def test_a_lattice_verdict_follows_the_lattice_numbers(lattice):
 
 def test_a_claim_needing_a_sweep_the_dataset_lacks_is_not_decided(lattice):
     row = under("mode2_critical_at_45_sweep", lattice.sel(sweep=[0.0, 30.0]))
-    assert not row["decidable"] and "fig11_12_store_flutter" in row["reason"] and row["strip"] is None
+    assert not row["decidable"] and "swept 45 deg" in row["reason"] and row["strip"] is None
 
 
 def test_claims_command_adds_the_lattice_verdicts_under_a_new_key(capsys):

@@ -17,10 +17,12 @@ is read from its statements (:data:`PLY_RANGES`) and used for every claim of tha
 """
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+import json
 import re
 from typing import Callable
 
 import numpy as np
+import xarray as xr
 
 from . import landmarks as lm
 from .landmarks import runs
@@ -643,11 +645,14 @@ class NotInDataset(LookupError):
 
 
 class _Slices(dict):
-    def __missing__(self, name):
-        raise NotInDataset(f"the dataset holds no slice of {name}")
+    """Figure dataset name to its slice; ``absent``: name to why the dataset holds none."""
 
-    def get(self, name, default=None):  # the context datasets (CONTEXT) are none of the dataset's slices
-        return super().get(name, default)
+    def __init__(self, absent):
+        super().__init__()
+        self.absent = absent
+
+    def __missing__(self, name):
+        raise NotInDataset(self.absent.get(name, f"the dataset holds no slice of {name}"))
 
 
 def figure_slices(dataset, aerodynamics):
@@ -670,17 +675,16 @@ def figure_slices(dataset, aerodynamics):
         ``flutter_mode`` and ``has_flutter``, with ω_h and b those of the figure datasets (the dataset's
         ``parameters``); the clean wing's slice has the ``theory`` coordinate :data:`SHEAR`.
     """
-    import json
-    import xarray as xr
     one = dataset.sel(aerodynamics=aerodynamics)
     parameters = json.loads(dataset.attrs["parameters"])
     wh, b = parameters["omega_h_rad_s"], 0.5 * parameters["paper_case"]["chord"]
     flutter = xr.Dataset({"flutter_speed": one.flutter_speed, "flutter_speed_parameter": one.flutter_speed / (b * wh),
                           "flutter_frequency_parameter": one.flutter_angular_frequency / wh,
                           "flutter_mode": one.flutter_mode, "has_flutter": one.flutter_mode > 0})
-    out = _Slices()
+    out = _Slices({name: f"the dataset holds no wing swept {sweep:g} deg, the figure's"
+                   for name, (sweep, _) in FIGURE_SLICES.items() if sweep is not None and sweep not in flutter.sweep})
     for name, (sweep, configuration) in FIGURE_SLICES.items():
-        if sweep is not None and sweep not in flutter.sweep.values:
+        if name in out.absent:
             continue
         s = flutter if sweep is None else flutter.sel(sweep=sweep, drop=True)
         s = s if configuration is None else s.sel(configuration=configuration, drop=True).expand_dims(theory=[SHEAR])
