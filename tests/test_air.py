@@ -123,7 +123,8 @@ def test_envelope_writes_its_dataset_and_figure(tmp_path):
     eas = ds.divergence_equivalent_airspeed.values
     assert np.all(np.isfinite(eas[:2])) and eas[1] == pytest.approx(eas[0], rel=1e-6)
     assert float(ds.flutter_equivalent_airspeed[-1]) < float(ds.flutter_equivalent_airspeed[0])
-    assert ds.attrs["Conventions"] == "CF-1.11"
+    assert ds.attrs["Conventions"] == "CF-1.11" and ds.attrs["aerodynamics"] == "strip"
+    assert "panel_meshes" not in ds.attrs
 
 
 def test_envelope_needs_an_output_and_valid_altitudes(tmp_path):

@@ -119,3 +119,35 @@ def test_sensitivity_landmarks_read_a_variant_as_the_assumptions_chapter_states_
     assert (r.tip_mode3, r.swept_mode3) == ((0.0, 10.0), (10.0, 20.0))
     none = sensitivity_landmarks(ds, "none")
     assert np.isnan(none.phi_of_max) and none.tip_mode3 == ()
+
+
+def _lattice_wing(**flow):
+    """The paper wing, clean, under the flow keys ``flow``."""
+    data = read_case_data("paper-wing")
+    del data["configurations"]
+    data["flow"].update(flow)
+    return data
+
+
+@pytest.mark.parametrize("flow,attrs", [({}, {"aerodynamics": "strip"}),
+                                        ({"aerodynamics": "doublet-lattice", "panels": [4, 8]},
+                                         {"aerodynamics": "doublet-lattice", "panel_meshes": "4 x 8"})])
+def test_a_sweep_names_its_aerodynamic_model_and_mesh(flow, attrs):
+    data = _lattice_wing(**flow)
+    ds = sweep(data, [parse_vary("section.plies.0.angle=0,30", data)], Engine(1))
+    said = {k: ds.attrs[k] for k in ("aerodynamics", "panel_meshes", "panel_tolerance", "panels_converged")
+            if k in ds.attrs}
+    assert said == attrs  # a fixed mesh has no tolerance
+
+
+def test_refined_meshes_are_named_with_their_tolerance():
+    from wingaero.datasets import aerodynamics_attributes
+
+    def point(mesh, converged):
+        return {"aerodynamics": "doublet-lattice",
+                "panels": {"chordwise": mesh[0], "spanwise": mesh[1], "tolerance": 2e-2, "converged": converged}}
+    assert aerodynamics_attributes([point((8, 24), True), point((6, 18), True)]) == {
+        "aerodynamics": "doublet-lattice", "panel_meshes": "6 x 18, 8 x 24", "panel_tolerance": 2e-2,
+        "panels_converged": 1}
+    assert aerodynamics_attributes([point((8, 24), False), point((6, 18), True)])["panels_converged"] == 0
+    assert aerodynamics_attributes([{"aerodynamics": "strip", "panels": None}]) == {"aerodynamics": "strip"}

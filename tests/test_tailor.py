@@ -167,3 +167,13 @@ def test_the_committed_critical_configurations_follow_the_tie_rule():
     for prefix in ("single", "two_ply", "optimum"):
         np.testing.assert_array_equal(ds[f"{prefix}_critical_configuration"].values,
                                       critical_index(ds[f"{prefix}_configuration_margin"].values), err_msg=prefix)
+
+
+def test_the_map_names_its_aerodynamic_model_and_its_fixed_mesh():
+    """The map's designs are certified on the flow's mesh, the finest level when the case fixes none: no tolerance."""
+    from wingaero.lattice import DEFAULT_PANELS
+    data = plate_with_configurations()
+    assert design_map(data, [parse_vary("section.plies.0.angle=0,30", data)], Engine(1)).attrs == {"aerodynamics": "strip"}
+    data["flow"]["aerodynamics"] = "doublet-lattice"
+    ds = design_map(data, [parse_vary("section.plies.0.angle=30", data)], Engine(1))
+    assert ds.attrs == {"aerodynamics": "doublet-lattice", "panel_meshes": "{} x {}".format(*DEFAULT_PANELS)}

@@ -101,6 +101,36 @@ def finalize(ds, title, parameters, summary):
     return ds
 
 
+def aerodynamics_attributes(points):
+    """The global attributes that say which aerodynamic model made a dataset's points.
+
+    Parameters
+    ----------
+    points : iterable of dict
+        Each point's ``aerodynamics`` (``flow.aerodynamics``) and ``panels``: None under strip theory, else
+        ``chordwise`` and ``spanwise`` (the half wing's panels), ``tolerance`` (None: the mesh was fixed, not
+        refined) and ``converged``, as :meth:`wingaero.analysis.WingAnalysis.to_json` gives them.
+
+    Returns
+    -------
+    dict
+        ``aerodynamics``: the model (the models, joined by ", ", if the points differ); with the doublet lattice
+        also ``panel_meshes``, the meshes used ("8 x 24": chordwise x spanwise, joined by ", "), and where the
+        meshes were refined ``panel_tolerance`` and ``panels_converged`` (1: every refined mesh met it, else 0).
+    """
+    points = list(points)
+    out = {"aerodynamics": ", ".join(sorted({p["aerodynamics"] for p in points}))}
+    lattice = [p["panels"] for p in points if p["panels"] is not None]
+    if lattice:
+        out["panel_meshes"] = ", ".join(f"{a} x {b}" for a, b in sorted({(p["chordwise"], p["spanwise"])
+                                                                           for p in lattice}))
+        refined = [p for p in lattice if p["tolerance"] is not None]
+        if refined:
+            out["panel_tolerance"] = max(p["tolerance"] for p in refined)
+            out["panels_converged"] = int(all(p["converged"] for p in refined))
+    return out
+
+
 def write(ds, name, directory=None):
     """Write a dataset to ``<directory>/<name>.nc`` atomically (a temporary file, then a rename).
 

@@ -17,7 +17,7 @@ import xarray as xr
 from .analysis import analyze
 from .cases import CaseError, assign, parse_case
 from .convergence import blocks, in_turn
-from .datasets import finalize
+from .datasets import aerodynamics_attributes, finalize
 from .derivatives import flutter_derivatives
 from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
@@ -196,6 +196,7 @@ def sweep(data, varies, engine=None, frequencies=3, sensitivities=False, continu
                 ds[f"{name}_derivative_{dim}"] = (ds.flutter_speed.dims, values_, {
                     "units": f"{result_unit}{per}", "long_name": f"d({long_name}) / d({key})",
                     "comment": "by " + " and ".join(sorted(methods)) + " (wingaero.derivatives); NaN without flutter"})
+    ds.attrs.update(aerodynamics_attributes(r for row in rows for r in row))
     title = results[0]["title"]
     return finalize(ds, f"Sweep of {title!r}: " + ", ".join(k for k, _ in varies),
                     {"case": data, "vary": {k: v.tolist() for k, v in varies}},

@@ -25,8 +25,10 @@ import xarray as xr
 from .analysis import analyze
 from .cases import CaseError, assign, parse_case
 from .convergence import DEFAULT_TOLERANCE, certified_analysis, continued
+from .datasets import aerodynamics_attributes
 from .derivatives import flutter_derivatives
 from .engine import Engine
+from .lattice import DEFAULT_PANELS
 from .schema import NONE_BELOW_LIMIT, collect, variable
 from .convergence import blocks, in_turn
 from .sweep import UNITS, dimension, grid_cases, numeric_keys
@@ -193,8 +195,19 @@ def _design_block(args):
     designs = in_turn(lambda data, start: _speeds(data, [], [], start=start and start[1]), cases, continuation)
     return [{"case" if name is None else name: {
         "flutter_speed": r.flutter.speed, "divergence_speed": r.divergence.speed,
-        "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed}
+        "flutter_mode": r.flutter.mode or 0, "error": r.worst, "limit": case.max_speed, **_aerodynamics(case.flow)}
         for name, r in results.items()} for case, results in designs]
+
+
+def _aerodynamics(flow):
+    """A design's aerodynamic model and panel mesh, as :meth:`wingaero.analysis.WingAnalysis.to_json` gives them: the
+    map's designs are certified on the flow's mesh (:data:`wingaero.lattice.DEFAULT_PANELS` when it fixes none),
+    not refined."""
+    if flow.aerodynamics == "strip":
+        return {"aerodynamics": "strip", "panels": None}
+    chordwise, spanwise = flow.panels or DEFAULT_PANELS
+    return {"aerodynamics": flow.aerodynamics,
+            "panels": {"chordwise": chordwise, "spanwise": spanwise, "tolerance": None, "converged": None}}
 
 
 def design_map(data, varies, engine=None, continuation=True):
@@ -218,7 +231,7 @@ def design_map(data, varies, engine=None, continuation=True):
     coords = {dimension(k): (dimension(k), v, {"units": UNITS.get(k.split(".")[-1], "1"), "long_name": k,
                                                 "case_key": k}) for k, v in varies}
     coords["configuration"] = ("configuration", names, {"units": "1", "long_name": "store configuration"})
-    return xr.Dataset({
+    ds = xr.Dataset({
         "flutter_speed": variable("flutter_speed", dims, vf, comment=none),
         "divergence_speed": variable("divergence_speed", dims, vd, comment=none),
         "flutter_mode": variable("flutter_mode", dims, values("flutter_mode", np.int16)),
@@ -230,6 +243,8 @@ def design_map(data, varies, engine=None, continuation=True):
             "units": "1", "long_name": "index along configuration of the configuration that sets the margin"}),
         "discretization_error": variable("discretization_error", dims, values("error")),
     }, coords=coords)
+    ds.attrs.update(aerodynamics_attributes(flat))
+    return ds
 
 
 #: grid points the local refinement starts from (in parallel): the best, and the best ones that are not
