@@ -443,6 +443,7 @@ def _node_lines(d):
             f"{mass_shift[1]:.2f} c when the wing and tip stores are added (phi = 0)"), verdict
 
 
+#: every claim of the paper's "Numerical Illustrations" and "Conclusions", in the paper's order
 CLAIMS = (
     Claim("forward_sweep_narrows_divergence_free_range",
           "With increasing forward sweep the range of ply angles for which divergence is not critical decreases", "2",
