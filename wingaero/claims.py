@@ -711,13 +711,14 @@ def evaluate_aerodynamics(dataset):
     -------
     list of dict
         One per claim of :data:`CLAIMS`: ``name``, ``decidable`` (bool), ``reason`` (why not; None when decidable),
-        ``ply_angles`` (the dataset's ply angles the claim read, 'LO to HI deg every STEP deg'; None when not
-        decidable) and, per model (the dataset's ``aerodynamics``: ``"strip"``, ``"doublet-lattice"``), a dict
+        ``ply_angles`` (the dataset's ply angles the claim read, 'LO to HI deg', with ' every STEP deg' on an
+        even grid; None when not decidable) and, per model (the dataset's ``aerodynamics``: ``"strip"``, ``"doublet-lattice"``), a dict
         of ``number`` and ``verdict`` (:meth:`Claim.verdict`), or None when not decidable.
     """
     models = [str(m) for m in dataset.aerodynamics.values]
     slices = {m: figure_slices(dataset, m) for m in models}
-    step = float(np.diff(dataset.ply_angle.values[:2])[0]) if dataset.ply_angle.size > 1 else None
+    steps = np.unique(np.diff(dataset.ply_angle.values))
+    grid = f" every {steps[0]:g} deg" if steps.size == 1 else ""
     rows = []
     for c in CLAIMS:
         row = {"name": c.name, "decidable": False, "reason": NOT_FROM_AERODYNAMICS_DATASET.get(c.name),
@@ -728,7 +729,7 @@ def evaluate_aerodynamics(dataset):
                     selection = Selection(slices[m], PLY_RANGES)
                     number, decided = c.decide(selection)
                     row[m] = {"number": number, "verdict": c.verdict(decided)}
-                row.update(decidable=True, ply_angles=f"{selection.span()} every {step:g} deg")
+                row.update(decidable=True, ply_angles=selection.span() + grid)
             except NotInDataset as missing:
                 row.update(reason=str(missing), **dict.fromkeys(models))
         rows.append(row)
