@@ -81,9 +81,8 @@ def test_exact_solver_refuses_what_it_cannot_do():
 
 # --- stores anywhere: the certified Galerkin result against the exact transfer-matrix solution ----------
 # The two share the strip-theory coefficients and the section matrices, nothing of the discretization.
-# Measured agreement: 1e-12 (beam), 1e-9 (plate-beam; the shear model's boundary layers); the project's
-# target is 1e-5, these tests ask 1e-7.
-EXACT_RTOL = 1e-7
+# Measured agreement of the two at a fine discretization: 1e-12 (beam), 1e-9 (plate-beam; the shear model's
+# boundary layers); the certified results must lie within their reported errors of the exact ones.
 
 
 def _stored(base, stores):
@@ -113,11 +112,14 @@ def test_certified_galerkin_matches_exact_with_stores_anywhere(name):
     assert r.converged
     omega = 2 * np.pi * r.natural_frequencies
     exact = ExactWing(w, Flow(density=0.0)).natural_frequencies(4, omega_max=1.1 * omega[3], points=400)
-    np.testing.assert_allclose(omega, exact, rtol=EXACT_RTOL)
+    # each within the error the certificate reports (measured: a third of it, the guard's margin, at most) and the
+    # exact solution's own agreement (1e-9 for the plates' boundary layers), and all within the tolerance
+    within = r.error.natural_frequencies + 1e-9
+    assert np.all(np.abs(omega / exact - 1) <= within) and np.all(within <= 1.1e-6)
     if r.flutter.found:
         V, w_f = ExactWing(w).flutter(r.flutter.speed, r.flutter.angular_frequency)
-        assert r.flutter.speed == pytest.approx(V, rel=EXACT_RTOL)
-        assert r.flutter.angular_frequency == pytest.approx(w_f, rel=EXACT_RTOL)
+        assert abs(r.flutter.speed / V - 1) <= r.error.flutter_speed + 1e-9
+        assert abs(r.flutter.angular_frequency / w_f - 1) <= r.error.flutter_frequency + 1e-9
 
 
 def test_single_polynomial_converges_only_algebraically_with_an_interior_store():

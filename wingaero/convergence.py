@@ -1,13 +1,16 @@
-"""Certified results: refine the discretization until two successive ones agree.
+"""Certified results: every number with an estimate of its discretization error, below the tolerance asked.
 
-Every number the project reports comes with an estimate of its discretization error:
-the relative change of that number between two discretizations ``STEP`` polynomial
-terms apart. With the element layout (``solution.elements = "stores"``) the error
-falls exponentially in the number of terms, so the change from n to n + STEP terms
-is a safe (pessimistic) estimate of the error of the finer result, and a sharp one of
-the coarser result's. The paper's single polynomial converges only algebraically
-with a store away from the tip; there the estimate is honest about the coarse result
-but can understate the error of the fine one (book, "Numerical checks").
+A discretization of n polynomial terms per field is accepted on its own when the estimated change of every
+result to n + ``STEP`` terms (:mod:`wingaero.enrichment`: the next terms' effect, from the solved eigenpairs
+and the finer matrices, without solving the finer problem), times :data:`ESTIMATE_GUARD`, is below the
+tolerance; that product is the error reported. Otherwise the finer discretization is solved and the two are
+compared (the two-level rule): when they agree within the tolerance the finer is reported, with their relative
+change as its error, and else the refinement goes on from the finer one. With the element layout
+(``solution.elements = "stores"``) the error falls exponentially in the number of terms, so the change from n
+to n + STEP terms is a sharp estimate of the error of the result of n terms and a safe (pessimistic) one of the
+finer one's. The paper's single polynomial converges only algebraically with a store away from the tip; there
+the estimate is honest about the coarse result but can understate the error of the fine one (book,
+"Numerical checks").
 """
 from dataclasses import dataclass, replace
 from typing import Optional
@@ -16,6 +19,7 @@ import warnings
 import numpy as np
 
 from .flutter import FlutterSystem
+from .enrichment import estimated_errors
 from .galerkin import Discretization
 from .results import ERROR_KEYS, CertifiedAnalysis, Divergence, ErrorEstimate, FlutterPoint
 from .static import divergence_pressure, divergence_speed
@@ -30,6 +34,14 @@ STEP = 2
 MAX_TERMS = 24
 #: the quantities :func:`certified_analysis` can compute
 QUANTITIES = ("frequencies", "divergence", "flutter")
+#: the error reported of a discretization accepted on its own: ESTIMATE_GUARD times the estimated change of the
+#: result to STEP more terms (:mod:`wingaero.enrichment`), which must be within the tolerance. The estimate is
+#: sharp, not a bound: the change to the exact solution is larger by the further terms' share (book,
+#: "Numerical checks", where its ratio to the true change is measured on the audit sets)
+ESTIMATE_GUARD = 3.0
+#: the most steps of STEP terms one prediction skips (:func:`predicted_steps`): a poorly resolved level's rate is
+#: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots
+MAX_JUMP = 2
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,47 +106,113 @@ def _certified(level, error, disc, tolerance, converged):
                              unknowns=level.unknowns, tolerance=tolerance, converged=converged, system=level.system)
 
 
-def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=False, max_terms=MAX_TERMS):
+def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=False, max_terms=MAX_TERMS,
+            estimate=None):
     """The :class:`Level` of ``compute(discretization, coarser)`` certified by its error estimates.
 
     ``coarser`` is the previous, coarser discretization's :class:`Level` (None for the
     first), e.g. for its flutter point to start from. ``fixed``: the results of
-    ``discretization`` itself, their error estimated against ``STEP`` more terms.
-    Otherwise: refine from ``discretization`` (default ``START_TERMS`` terms, element
-    layout) in steps of ``STEP`` terms until two successive results agree within
-    ``tolerance``, and return the finer; if ``max_terms`` is reached first, the finest
-    with ``converged = False``.
+    ``discretization`` itself, their error the change to ``STEP`` more terms (both solved).
+    Otherwise from ``discretization`` (default ``START_TERMS`` terms, element layout):
+
+    * with ``estimate(level, terms)`` (the estimated changes of the results of ``level`` to ``terms``
+      terms, keyed like :func:`numbers`), a level is returned when its error, :data:`ESTIMATE_GUARD`
+      times the estimated change to ``STEP`` more terms, is within ``tolerance``; else the next level
+      solved is the one its estimates predict (:func:`predicted_steps`);
+    * without, the next level has ``STEP`` more terms;
+    * either way, two successive levels that agree within ``tolerance`` return the finer.
+
+    If ``max_terms`` is reached first, the finest, with ``converged = False``.
 
     Returns
     -------
     wingaero.results.CertifiedAnalysis
     """
+    def within(error, factor=1.0):
+        return all(np.all(factor * np.asarray(e) <= tolerance) for e in error.values())
+
     disc = discretization or Discretization(START_TERMS)
     level = compute(disc, None)
-    while True:
-        # at the most terms allowed, the fixed discretization is compared with STEP fewer instead
+    if fixed:  # at the most terms allowed, compared with STEP fewer instead
         finer = disc.with_terms(disc.terms + STEP if disc.terms + STEP <= 40 else disc.terms - STEP)
+        error = changes(level, compute(finer, level))
+        return _certified(level, error, disc, tolerance, within(error))
+    while True:
+        steps = 1
+        if estimate is not None:
+            change = estimate(level, disc.terms + STEP)
+            error = {k: significant(ESTIMATE_GUARD * np.asarray(e)) for k, e in change.items()}
+            if within(error) or disc.terms + STEP > max_terms:
+                return _certified(level, error, disc, tolerance, within(error))
+            further = estimate(level, disc.terms + 2 * STEP) if disc.terms + 2 * STEP <= 40 else None
+            steps = min(predicted_steps(change, further, tolerance / ESTIMATE_GUARD), MAX_JUMP,
+                        (max_terms - disc.terms) // STEP)
+        finer = disc.with_terms(disc.terms + steps * STEP)
         finer_level = compute(finer, level)
-        coarse, fine = level.numbers(), finer_level.numbers()
-        error = {k: relative_change(coarse[k], fine[k]) for k in fine}
-        ok = all(np.all(np.asarray(e) <= tolerance) for e in error.values())
-        if fixed:
-            return _certified(level, error, disc, tolerance, ok)
-        if ok or finer.terms + STEP > max_terms:
-            return _certified(finer_level, error, finer, tolerance, ok)
+        error = changes(level, finer_level)
+        if within(error) or (estimate is None and finer.terms + STEP > max_terms):
+            return _certified(finer_level, error, finer, tolerance, within(error))
         disc, level = finer, finer_level
+
+
+def significant(error, digits=2):
+    """``error`` rounded up to ``digits`` significant digits: all an estimate holds, and the same on every
+    machine and process count (its last digits are round-off of the eigenvectors it is made of).
+
+    Parameters
+    ----------
+    error : float or numpy.ndarray
+        Relative errors [-] (0 and inf kept).
+    digits : int
+
+    Returns
+    -------
+    float or numpy.ndarray
+    """
+    e = np.asarray(error, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        unit = 10.0 ** (np.floor(np.log10(np.where(e > 0, e, 1.0))) - digits + 1)
+        out = np.where(np.isfinite(e) & (e > 0), np.ceil(np.round(e / unit, 6)) * unit, e)
+    return out if out.ndim else float(out)
+
+
+def changes(level, finer):
+    """The relative change of every result of ``level`` to the ``finer`` level's (keyed like :func:`numbers`)."""
+    coarse, fine = level.numbers(), finer.numbers()
+    return {k: relative_change(coarse[k], fine[k]) for k in fine}
+
+
+def predicted_steps(error, further, target):
+    r"""How many steps of ``STEP`` terms bring a level's estimated errors within ``target``.
+
+    ``error`` and ``further``: the estimated changes of every result to ``STEP`` and to ``2 STEP`` more terms
+    (keyed like :func:`numbers`). Where the error falls geometrically, by :math:`\rho` a step, they are
+    :math:`e (1 - \rho)` and :math:`e (1 - \rho^2)`, so :math:`\rho` = ``further / error`` - 1, and the change a
+    step after :math:`s` steps is ``error`` :math:`\rho^s`. One step where no rate below 1 shows (``further``
+    None, or a result not yet falling); never more than the largest need of any result.
+    """
+    if further is None:
+        return 1
+    need = 1
+    for key, e in error.items():
+        e, f = np.atleast_1d(np.asarray(e, float)), np.atleast_1d(np.asarray(further.get(key, np.inf), float))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rate = f[: e.size] / e[: f.size] - 1
+            s = np.log(target / e[: f.size]) / np.log(rate)
+        s = np.where((e[: f.size] > target) & (rate > 0) & (rate < 1), np.ceil(s), 1)
+        need = max(need, int(np.max(s, initial=1)))
+    return need
 
 
 def continued(discretization, previous):
     """Where the refinement of a wing near an already certified one starts (continuation along a sweep).
 
     ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
-    refinement starts ``STEP`` terms below the discretization certified there, so that its first two levels
-    are the two it most likely needs, and never below ``discretization`` (default ``START_TERMS`` terms, the
-    element layout); from ``discretization`` itself when ``previous`` did not converge (its level says nothing
-    of what this wing needs). The result is certified as any other: two successive discretizations agree
-    within the tolerance. It is never coarser than ``previous`` and may be finer than a refinement from
-    ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
+    refinement starts at the discretization certified there, the one this wing most likely needs, and never
+    below ``discretization`` (default ``START_TERMS`` terms, the element layout); from ``discretization``
+    itself when ``previous`` did not converge (its level says nothing of what this wing needs). The result is
+    certified as any other (:func:`certify`). It is never coarser than ``previous`` and may be finer than a
+    refinement from ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
 
     Returns
     -------
@@ -143,7 +221,7 @@ def continued(discretization, previous):
     disc = discretization or Discretization(START_TERMS)
     if previous is None or not previous.converged:
         return disc
-    return disc.with_terms(max(disc.terms, previous.discretization.terms - STEP))
+    return disc.with_terms(max(disc.terms, previous.discretization.terms))
 
 
 #: consecutive grid points (of a sweep in C order, so a block may wrap to the next row; of a study along one curve) one
@@ -246,7 +324,10 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
     def compute(disc, near):
         return analysis(wing, flow, disc, max_speed, quantities, count, near)
 
-    result = certify(compute, discretization, tolerance, fixed)
+    def estimate(level, terms):
+        return estimated_errors(level, flow, terms, count)
+
+    result = certify(compute, discretization, tolerance, fixed, estimate=estimate)
     if pk_check and "flutter" in quantities:  # once, on the discretization reported
         result = _with_pk_check(result)
     messages = []

@@ -19,6 +19,7 @@ from .studies import STUDIES
 READ_AS_COMMITTED = {
     "calibration": "the search over 1728 wings takes longer than the rest of the book together",
     "shear_thickness": "the thickness study takes minutes and is read by chapters before the one that discusses it",
+    "certificate_audit": "the audit solves every refinement level of some 2500 wings, minutes on two cores",
 }
 
 

@@ -8,14 +8,14 @@ process pool on every core), and returns a finalized :class:`xarray.Dataset`.
 ``figures`` holds the paper's Figs. 2-12 and the sensitivity study, ``validation`` Goland's
 wing, the tip weights and the interior stores against the exact solutions, ``hollowell`` the
 graphite-epoxy plates against wind-tunnel measurements, ``numerical``
-the convergence and conditioning checks, ``tailoring``
+the convergence and conditioning checks, ``certificate`` the error estimate on one discretization against the truth, ``tailoring``
 the robust laminates across store configurations and ``calibration`` the search for the wing the paper computed (beyond the paper), ``thickness`` how thick
 that wing must be for the shear effect to show, ``lattice`` how far strip theory is from the doublet lattice. :data:`STUDIES` is the one registry of them.
 """
-from . import calibration, figures, hollowell, lattice, numerical, tailoring, thickness, validation
+from . import calibration, certificate, figures, hollowell, lattice, numerical, tailoring, thickness, validation
 from .validation import TIP_GYRATION, goland_wing
 
-__all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "calibration", "figures", "hollowell", "lattice", "numerical", "tailoring",
+__all__ = ["STUDIES", "TIP_GYRATION", "goland_wing", "calibration", "certificate", "figures", "hollowell", "lattice", "numerical", "tailoring",
            "thickness", "validation"]
 
 #: dataset name (cited, so stable) -> the function that computes it, in the order ``reproduce`` runs them
@@ -33,6 +33,7 @@ STUDIES = {
     "fig10_hump": figures.fig10_hump,
     "fig11_12_store_flutter": figures.fig11_12_store_flutter,
     "numerical_checks": numerical.numerical_checks,
+    "certificate_audit": certificate.certificate_audit,
     "sensitivity": figures.sensitivity,
     "tailoring": tailoring.tailoring,
     "calibration": calibration.calibration,

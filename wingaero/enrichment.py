@@ -1,0 +1,249 @@
+r"""A result's discretization error estimated on its own discretization, from the next terms of every field.
+
+The trial functions nest: the space of n terms per field lies inside that of n + ``STEP`` (Legendre bubbles
+of higher degree are added, the end functions stay). Write the finer space as the coarser one, embedded by
+:math:`E`, plus a complement :math:`F`. Every result here is an eigenvalue :math:`\lambda` of a pencil
+:math:`L(\lambda) = A - \lambda B`; on the finer space it is a root of the Schur complement
+
+.. math::
+
+    S(\lambda) = E^H L E - E^H L F \,(F^H L F)^{-1} F^H L E .
+
+From the coarser eigenpair :math:`(\lambda_0, x)`, left eigenvector :math:`y`, one Newton step on
+:math:`y^H S(\lambda) x = 0` gives the enrichment's change of the eigenvalue without solving the finer problem,
+
+.. math::
+
+    \delta\lambda = -\frac{s^H (F^H L(\lambda_0) F)^{-1} r}{Y^H B X}, \qquad
+    r = F^H L(\lambda_0) X, \quad s = F^H L(\lambda_0)^H Y, \quad X = E x, \quad Y = E y,
+
+second order in the residual :math:`r` (book, "Derivation", the certificate on one discretization). The
+residual's part on the coarser space vanishes (it is a Galerkin solution), so only :math:`F^H L X` enters. The
+step is sharp only when the coupling :math:`F^H L E` is small: the complement is taken K-orthogonal to the
+coarser space (:math:`F^H K E = 0`, the hierarchical surplus), so that only mass and air couple the two; with the
+plain orthogonal complement the thin plate's shear stiffness couples them strongly and the step falls short by
+an order of magnitude.
+The pencils are Eq. (20) in the k-method's form :math:`M + A(k) - \mu K` (flutter, at the neutral point), the
+in-vacuo :math:`K - \omega^2 M` and the static :math:`A_s - \mu K` (divergence, :math:`q_n = 1/\mu`), all on the
+coefficient vector q; the condensed coordinates a of the solver enter through q = T a, which is exact.
+"""
+import numpy as np
+import scipy.linalg
+
+from .aerodynamics import operator
+from .galerkin import GalerkinModel
+from .static import static_aero_matrix
+
+#: largest residual of representing the coarser trial functions on the finer ones [-] (they nest exactly)
+NESTED = 1e-9
+
+
+def embedding(coarse, fine):
+    """The matrix E with q_fine = E q_coarse for the same fields (both :class:`~wingaero.galerkin.GalerkinModel` of one wing).
+
+    Each field's coarser functions, written as Legendre coefficients element by element, are solved for on the
+    finer basis; they nest, so the fit is exact (checked against :data:`NESTED`).
+
+    Parameters
+    ----------
+    coarse, fine : wingaero.galerkin.GalerkinModel
+        The same wing with fewer and more terms per field.
+
+    Returns
+    -------
+    numpy.ndarray
+        E (fine.ndof, coarse.ndof).
+
+    Raises
+    ------
+    ValueError
+        Naming ``solution.terms``, when the coarser functions are not among the finer ones (another wing's breaks).
+    """
+    E = np.zeros((fine.ndof, coarse.ndof))
+    for field in coarse.fields:
+        bc, bf = coarse.bases[field], fine.bases[field]
+        pc, pf = bc.degree + 1, bf.degree + 1
+        Zc = np.zeros((bf.elements * pf, bc.size))
+        for e in range(bc.elements):
+            Zc[e * pf: e * pf + pc] = bc.Z[e * pc:(e + 1) * pc]
+        P = np.linalg.lstsq(bf.Z, Zc, rcond=None)[0]
+        misfit = np.max(np.abs(bf.Z @ P - Zc), initial=0.0) / max(np.max(np.abs(Zc)), 1e-300)
+        if misfit > NESTED:
+            raise ValueError(f"solution.terms: the {field} functions of {coarse.discretization.terms} terms do not nest "
+                             f"in those of {fine.discretization.terms} (misfit {misfit:.1e})")
+        E[fine.block(field), coarse.block(field)] = P
+    return E
+
+
+def eigenvalue_change(L, B, X, Y, F):
+    r"""The enrichment's change :math:`\delta\lambda` of eigenvalues, one per column of ``X`` (module docstring).
+
+    Parameters
+    ----------
+    L : numpy.ndarray
+        :math:`L(\lambda_0)` on the finer coordinates, one per eigenpair (pair, n, n) or shared (n, n).
+    B : numpy.ndarray
+        :math:`-dL/d\lambda` (n, n).
+    X, Y : numpy.ndarray
+        Right and left eigenvectors of the coarser problem on the finer coordinates (n, pair).
+    F : numpy.ndarray
+        The complement of the coarser space (n, m).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\delta\lambda` (pair,).
+    """
+    L = np.broadcast_to(L, (X.shape[1],) + B.shape)
+    FL = F.conj().T @ L  # (pair, m, n)
+    r = np.einsum("pmn,np->pm", FL, X)
+    s = np.einsum("pnm,np->pm", L @ F, Y.conj())  # s^H = Y^H L F
+    z = np.linalg.solve(FL @ F, r[..., None])[..., 0]
+    return -np.einsum("pm,pm->p", s, z) / np.einsum("np,nm,mp->p", Y.conj(), B, X)
+
+
+#: the solver's own relative precision, below which no estimate goes [-]: the eigen-solves' round-off, and for
+#: the flutter point the tolerance on k of the neutral point's root finding (Brent's method, rtol 1e-10)
+PRECISION = {"natural_frequencies": 1e-12, "divergence_speed": 1e-12, "divergence_dynamic_pressure": 1e-12,
+             "flutter_speed": 1e-10, "flutter_frequency": 1e-10, "flutter_reduced_frequency": 1e-10,
+             "flutter_mode": 0.0}
+
+#: how close to 1/omega_F^2 the nearest eigenvalue at k_F must be for the flutter point to be a neutral eigenpair [-]
+#: (the root finding leaves |g| near 1e-10; a jump between two branches leaves percent)
+NEUTRAL = 1e-7
+
+#: the relative shift of an eigenvalue that keeps its pencil invertible for inverse iteration [-]
+SHIFT = 1e-10
+
+
+def null_vectors(L, B, steps=2):
+    """Right and left eigenvectors x, y of the pencil ``L`` (n, n) at an eigenvalue already known, -dL/dlambda ``B``:
+    ``steps`` of inverse iteration each, from a fixed start. The caller shifts the eigenvalue by :data:`SHIFT` so
+    that ``L`` stays invertible; the vectors are then exact to about that shift over the eigenvalue's gap."""
+    x = y = np.random.default_rng(0).standard_normal(L.shape[0]).astype(complex)
+    lu = scipy.linalg.lu_factor(L)
+    for _ in range(steps):
+        x = scipy.linalg.lu_solve(lu, B @ x)
+        y = scipy.linalg.lu_solve(lu, B.conj().T @ y, trans=2)
+        x, y = x / np.linalg.norm(x), y / np.linalg.norm(y)
+    return x, y
+
+
+class Enrichment:
+    """The finer discretization of a solved one, assembled but not solved: what :mod:`wingaero.enrichment` needs.
+
+    Parameters
+    ----------
+    system : wingaero.flutter.FlutterSystem
+        The solved (coarser) discretization's matrices.
+    terms : int
+        Terms per field of the finer one.
+    """
+
+    def __init__(self, system, terms):
+        self.system = system
+        self.fine = GalerkinModel(system.model.wing, system.model.discretization.with_terms(terms))
+        self.E = E = embedding(system.model, self.fine)
+        # the complement made K-orthogonal to the coarser space: the stiffness then couples neither way, and the
+        # pencils' coupling is mass and air alone, small, so that one Newton step is sharp
+        K, F = self.fine.K, scipy.linalg.null_space(E.T)
+        self.F = F - E @ np.linalg.solve(E.T @ K @ E, E.T @ K @ F)
+
+    def on_fine(self, a):
+        """Shapes on the solver's condensed coordinates a (n_a, ...) as finer coefficient vectors."""
+        return self.E @ (self.system.T @ a)
+
+    def natural_frequencies(self, count):
+        """Estimated relative errors of the lowest ``count`` in-vacuo frequencies [-]: half those of omega^2."""
+        s = self.system
+        w2 = s.omega_vacuum[:count] ** 2
+        X = self.on_fine(s.vacuum_shapes[:, :count])
+        K, M = self.fine.K, self.fine.M
+        change = eigenvalue_change(K - w2[:, None, None] * M, M, X, X, self.F).real
+        return np.abs(change / w2) / 2
+
+    def divergence(self, dynamic_pressure, flow):
+        """Estimated relative errors of the divergence pressure and speed [-] (pencil A_s - mu K, q_n = 1/mu)."""
+        model = self.system.model
+        mu = 1 / dynamic_pressure
+        x, y = null_vectors(static_aero_matrix(model, flow) - mu * (1 + SHIFT) * model.K, model.K)
+        L = static_aero_matrix(self.fine, flow) - mu * self.fine.K
+        d = eigenvalue_change(L, self.fine.K, self.E @ x[:, None], self.E @ y[:, None], self.F)[0]
+        relative = abs(d / mu)  # q = 1/mu; V ~ sqrt(q)
+        return relative, relative / 2
+
+    def flutter(self, point, flow):
+        r"""Estimated relative errors of the flutter speed, frequency and reduced frequency [-] at ``point``.
+
+        The enrichment changes :math:`\mu = (1 + i g)/\omega^2` at the neutral :math:`k_F` by :math:`\delta\mu`;
+        the neutral point moves to where :math:`g = \mathrm{Im}\,\mu / \mathrm{Re}\,\mu` is zero again,
+        :math:`\delta k = -\mathrm{Im}\,\delta\mu / \mathrm{Im}\,\mu'` with :math:`\mu' = d\mu/dk` (the
+        eigenvalue's derivative, :math:`y^H A'(k) x / y^H K x`), so that
+        :math:`\delta\omega/\omega = -\tfrac12 (\mathrm{Re}\,\delta\mu + \mathrm{Re}\,\mu'\,\delta k)/\mathrm{Re}\,\mu`
+        and, with :math:`V = \omega b / (k \cos\Lambda)`, :math:`\delta V / V = \delta\omega/\omega - \delta k / k`.
+        Infinite when the eigenvalue nearest :math:`1/\omega_F^2` at :math:`k_F` is farther from it than
+        :data:`NEUTRAL`: the point is then no neutral eigenpair of this discretization (a jump between two branches
+        the root finding converged to), and only solving the finer one can say what it is.
+        """
+        s, k = self.system, point.reduced_frequency
+        mu = 1 / point.angular_frequency**2  # neutral: g = 0
+        x, y = null_vectors(s.M + s.aero.matrix(k) - mu * (1 + SHIFT) * s.K, s.K)
+        nearest = (y.conj() @ (s.M + s.aero.matrix(k)) @ x) / (y.conj() @ s.K @ x)
+        if not abs(nearest / mu - 1) <= NEUTRAL:  # not a neutral eigenpair: nothing to perturb
+            return np.inf, np.inf, np.inf
+        h = 1e-6 * k  # A(k) is smooth: a central difference is exact to ~1e-12; one-sided at the table's end
+        hi = k + h if k + h <= s.aero.k_max else k
+        dA = (s.aero.matrix(hi) - s.aero.matrix(hi - 2 * h)) / (2 * h)
+        dmu = (y.conj() @ dA @ x) / (y.conj() @ s.K @ x)
+        aero = operator(self.fine, flow)
+        L = self.fine.M + aero.matrix(k) - mu * self.fine.K
+        d = eigenvalue_change(L, self.fine.K, self.on_fine(x[:, None]), self.on_fine(y[:, None]), self.F)[0]
+        dk = -d.imag / dmu.imag
+        dw = -0.5 * (d.real + dmu.real * dk) / mu.real
+        return abs(dw - dk / k), abs(dw), abs(dk / k)
+
+
+def estimated_errors(level, flow, terms, count):
+    """The estimated relative errors of a :class:`wingaero.convergence.Level`'s results (keyed like
+    :func:`wingaero.convergence.numbers`) against ``terms`` terms per field, from its own discretization.
+
+    A result that does not exist has error 0, as between two discretizations that agree it does not; a branch
+    label cannot change under a change this small, so its error is 0 too. No estimate of a result that exists
+    is below the solver's :data:`PRECISION`. Non-finite estimates (a pencil singular on the complement) are
+    infinite: the caller then solves the finer discretization.
+
+    Parameters
+    ----------
+    level : wingaero.convergence.Level or wingaero.results.CertifiedAnalysis
+        The solved results and their ``system``.
+    flow : wingaero.aerodynamics.Flow
+        The flow they were solved in.
+    terms : int
+        Terms per field of the finer discretization.
+    count : int
+        Natural frequencies estimated.
+
+    Returns
+    -------
+    dict
+        Error-estimate field -> estimated relative change [-] (an array for the frequencies).
+    """
+    enrich = Enrichment(level.system, terms)
+    out = {}
+    if level.natural_frequencies is not None:
+        out["natural_frequencies"] = enrich.natural_frequencies(min(count, level.natural_frequencies.size))
+    if level.divergence is not None:
+        d = level.divergence
+        q, v = enrich.divergence(d.dynamic_pressure, flow) if d.found else (None, None)
+        out.update(divergence_speed=v, divergence_dynamic_pressure=q)
+    if level.flutter is not None:
+        f = level.flutter
+        v, w, k = enrich.flutter(f, flow) if f.found else (None, None, None)
+        out.update(flutter_speed=v, flutter_frequency=w, flutter_reduced_frequency=k, flutter_mode=None if v is None else 0.0)
+
+    def bounded(key, e):
+        if e is None:
+            return 0.0
+        e = np.where(np.isfinite(e), np.maximum(e, PRECISION[key]), np.inf)
+        return e if e.ndim else float(e)
+    return {key: bounded(key, e) for key, e in out.items()}
