@@ -140,8 +140,9 @@ def certificate_audit(fast=False, engine=None):
     Returns
     -------
     xarray.Dataset
-        Dims ``wing`` (named by its set, place and condition), ``terms`` (the level) and ``mode``: the estimated
-        (``*_estimate``) and true (``*_change``) relative changes to STEP more terms of every level solved.
+        Dims ``wing`` (named by its set, place and condition), ``terms`` (the level) and ``mode``: for each result
+        (frequency, flutter speed, flutter frequency, divergence speed) its estimated relative change to STEP
+        more terms of every level solved and its true change.
     """
     sets = {kind: audit_wings(kind, fast) for kind in ("paper", "plates", "calibration")}
     specs = [s for wings in sets.values() for s in wings]
