@@ -103,6 +103,11 @@ def _on_branch(system, ref, last=None, follow=True):
     return at
 
 
+#: the largest abs g at a root found by Brent's method on whole eigenproblems: where the shape-matched eigenvalue
+#: switches between two branches, g jumps and Brent's method converges to the jump, with g of percent there
+JUMP_G = 1e-6
+
+
 def _neutral_here(system, k, ref, mu):
     """Whether the followed ``mu`` at ``k`` is the whole eigenproblem's branch and neutral there."""
     return confirms(system.k_matrix(k), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
@@ -124,8 +129,10 @@ def k_root(system, k_lo, k_hi, ref, last=None, follow=True):
     if g_of(k_lo) * g_of(k_hi) <= 0:
         k = scipy.optimize.brentq(g_of, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
         omega, _, vec, mu = on_branch(k)
-        if not follow or _neutral_here(system, k, ref, mu):
+        if _neutral_here(system, k, ref, mu) if follow else abs(mu.imag / mu.real) <= JUMP_G:
             return Root(k, omega, vec, len(seen) + 1 + follow)
+        if not follow:  # g jumps across k between two eigenvalues the shape matches alike: no root of either here
+            return Root(None, None, None, len(seen) + 1)
     elif not follow:  # the branch was lost between the grid points
         return Root(None, None, None, len(seen))
     root = k_root(system, k_lo, k_hi, ref, follow=False)
@@ -154,11 +161,11 @@ def retracked_root(system, k_lo, k_hi, ref, depth=RETRACK_DEPTH):
 
 
 def _neutral_root(system, root):
-    """Whether the eigenvalue best matching ``root``'s shape at its k is neutral (abs g <= 1e-6): a root, not a
-    jump between two branches that Brent's method on whole eigenproblems can converge to."""
+    """Whether the eigenvalue best matching ``root``'s shape at its k is neutral (abs g <= :data:`JUMP_G`): a root,
+    not a jump between two branches that Brent's method on whole eigenproblems can converge to."""
     mu, vec = system.k_eigen(np.array(root.k))
     i = np.argmax(mac(root.shape[:, None], vec)[0])
-    return abs(mu[i].imag / mu[i].real) <= 1e-6
+    return abs(mu[i].imag / mu[i].real) <= JUMP_G
 
 
 def hump(system, k_lo, k_hi, ref):
