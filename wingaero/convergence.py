@@ -309,7 +309,7 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
     discretization : wingaero.galerkin.Discretization, optional
         Where the refinement starts (``START_TERMS`` terms, the element layout, by default).
     tolerance : float
-        Relative agreement asked of two successive discretizations.
+        Relative discretization error asked of every result.
     fixed : bool
         Report ``discretization`` itself, its error estimated against ``STEP`` more terms.
     pk_check : bool

@@ -153,7 +153,7 @@ def certified_mode_labels(wing, count=3, tolerance=DEFAULT_TOLERANCE):
     count : int
         Modes named, lowest first.
     tolerance : float
-        Relative agreement of two successive discretizations [-].
+        Relative discretization error asked of every result [-] (:func:`wingaero.convergence.certify`).
 
     Returns
     -------

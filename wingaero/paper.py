@@ -59,7 +59,7 @@ class PaperCase:
     wing_store_position : float
         η_W [-].
     tolerance : float
-        Relative agreement of two successive discretizations asked of every result [-]
+        Relative discretization error asked of every result [-]
         (book, "Numerical checks").
 
     Raises

@@ -102,10 +102,12 @@ def _error_json(e):
 class ErrorEstimate:
     """Estimated relative discretization errors [-] of each result (None: not computed).
 
-    Each is the relative change of the result between two discretizations ``STEP`` terms
-    apart (:mod:`wingaero.convergence`): 0 where both agree that a result does not exist,
-    infinite where only one finds it. ``natural_frequencies`` is an array, one per mode; the
-    branch label ``flutter_mode`` is 0 when both agree and infinite otherwise.
+Each is either ``ESTIMATE_GUARD`` times the result's estimated relative change to ``STEP``
+    more terms, from its own discretization (:mod:`wingaero.enrichment`), or the relative change
+    between two solved discretizations ``STEP`` terms apart (:mod:`wingaero.convergence`): 0 where
+    a result does not exist (both agree it does not), infinite where only one of two finds it.
+    ``natural_frequencies`` is an array, one per mode; the branch label ``flutter_mode`` is 0 when
+    it cannot change and infinite otherwise.
 
     Attributes
     ----------
@@ -171,7 +173,7 @@ class CertifiedAnalysis:
     unknowns : int
         Degrees of freedom of that discretization.
     tolerance : float
-        Relative agreement asked of two successive discretizations.
+        Relative discretization error asked of every result.
     converged : bool
         Whether every error estimate is within ``tolerance``.
     system : wingaero.flutter.FlutterSystem
