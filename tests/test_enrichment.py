@@ -8,6 +8,7 @@ from wingaero.enrichment import Enrichment, embedding, estimated_errors
 from wingaero.flutter import FlutterSystem
 from wingaero.galerkin import Discretization, GalerkinModel
 from wingaero.paper import load_paper_case
+from wingaero.studies.certificate import audit_wing, audit_wings
 
 
 @pytest.fixture(scope="module")
@@ -52,11 +53,27 @@ def test_the_estimate_is_the_change_to_the_finer_solution(case, phi, sweep, conf
             np.testing.assert_allclose(estimate[key], true[key], rtol=0.03, err_msg=key)
 
 
-def test_a_result_that_does_not_exist_has_no_error(case):
+def test_a_result_that_does_not_exist_is_confirmed_on_the_finer_discretization(case):
+    """No divergence: the finer matrices are searched (error 0, none there either); no flutter: only a search of the
+    finer discretization can tell, so the estimate is infinite and the certificate solves it."""
     wing = case.wing(20.0, 30.0, "clean")  # swept back: no divergence
     level = analysis(wing, case.flow, Discretization(10), case.max_speed, ("divergence",))
     assert not level.divergence.found
     assert estimated_errors(level, case.flow, 12, 3)["divergence_speed"] == 0.0
+    level = analysis(wing, case.flow, Discretization(10), 1.0, ("flutter",))  # a limit below any flutter
+    assert not level.flutter.found
+    assert estimated_errors(level, case.flow, 12, 3)["flutter_speed"] == np.inf
+
+
+def test_no_flutter_at_the_first_level_is_not_accepted_on_its_own():
+    """An audit wing whose flutter (branch 6, 559.6 m/s) the first level's search misses: found by the finer levels
+    (measured: none below the limit at 8 terms, 560.36 m/s at 10, 559.62 m/s at 12)."""
+    spec = audit_wings("calibration")[1106]
+    wing, flow, limit = audit_wing(spec)
+    assert not analysis(wing, flow, Discretization(8), limit, ("flutter",)).flutter.found
+    r = certified_analysis(wing, flow, limit, ("flutter",))
+    assert r.converged and r.flutter.mode == 6
+    assert r.flutter.speed == pytest.approx(559.617, rel=1e-5)
 
 
 def test_a_level_is_accepted_on_its_estimate_with_the_guarded_error(case):

@@ -20,7 +20,7 @@ import numpy as np
 
 from .flutter import FlutterSystem
 from .enrichment import estimated_errors
-from .galerkin import Discretization
+from .galerkin import MOST_TERMS, Discretization
 from .results import ERROR_KEYS, CertifiedAnalysis, Divergence, ErrorEstimate, FlutterPoint
 from .static import divergence_pressure, divergence_speed
 
@@ -128,23 +128,29 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
     -------
     wingaero.results.CertifiedAnalysis
     """
-    def within(error, factor=1.0):
-        return all(np.all(factor * np.asarray(e) <= tolerance) for e in error.values())
+    def within(error):
+        return all(np.all(np.asarray(e) <= tolerance) for e in error.values())
 
     disc = discretization or Discretization(START_TERMS)
     level = compute(disc, None)
     if fixed:  # at the most terms allowed, compared with STEP fewer instead
-        finer = disc.with_terms(disc.terms + STEP if disc.terms + STEP <= 40 else disc.terms - STEP)
+        finer = disc.with_terms(disc.terms + STEP if disc.terms + STEP <= MOST_TERMS else disc.terms - STEP)
         error = changes(level, compute(finer, level))
         return _certified(level, error, disc, tolerance, within(error))
     while True:
         steps = 1
         if estimate is not None:
             change = estimate(level, disc.terms + STEP)
-            error = {k: significant(ESTIMATE_GUARD * np.asarray(e)) for k, e in change.items()}
+            error = guarded(change)
             if within(error) or disc.terms + STEP > max_terms:
                 return _certified(level, error, disc, tolerance, within(error))
-            further = estimate(level, disc.terms + 2 * STEP) if disc.terms + 2 * STEP <= 40 else None
+            # only results without an estimate (no flutter below the limit) fail: one step, to search for them
+            falling = any(np.any(np.isfinite(e) & (np.asarray(e) > tolerance)) for e in error.values())
+            try:  # the rate: the change to two steps more
+                further = (estimate(level, disc.terms + 2 * STEP)
+                           if falling and disc.terms + 2 * STEP <= MOST_TERMS else None)
+            except ValueError:  # that basis is singular (monomials at high order): no prediction
+                further = None
             steps = min(predicted_steps(change, further, tolerance / ESTIMATE_GUARD), MAX_JUMP,
                         (max_terms - disc.terms) // STEP)
         finer = disc.with_terms(disc.terms + steps * STEP)
@@ -153,6 +159,23 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
         if within(error) or (estimate is None and finer.terms + STEP > max_terms):
             return _certified(finer_level, error, finer, tolerance, within(error))
         disc, level = finer, finer_level
+
+
+def guarded(change):
+    """The errors reported of a level accepted on its own: :data:`ESTIMATE_GUARD` times its estimated changes to
+    ``STEP`` more terms (keyed like :func:`numbers`), rounded up to two digits (:func:`significant`).
+
+    Parameters
+    ----------
+    change : dict
+        Error-estimate field -> estimated relative change [-].
+
+    Returns
+    -------
+    dict
+        The same fields -> reported relative error [-]; a level is accepted when all are within the tolerance.
+    """
+    return {k: significant(ESTIMATE_GUARD * np.asarray(e)) for k, e in change.items()}
 
 
 def significant(error, digits=2):
@@ -327,7 +350,10 @@ def certified_analysis(wing, flow, max_speed, quantities=QUANTITIES, count=8, di
     def estimate(level, terms):
         return estimated_errors(level, flow, terms, count)
 
-    result = certify(compute, discretization, tolerance, fixed, estimate=estimate)
+    # the paper's single polynomial converges only algebraically with a store inside the span: the change to two more
+    # terms is then a small part of the error, and only two solved discretizations certify a result
+    algebraic = discretization is not None and discretization.elements == "single"
+    result = certify(compute, discretization, tolerance, fixed, estimate=None if algebraic else estimate)
     if pk_check and "flutter" in quantities:  # once, on the discretization reported
         result = _with_pk_check(result)
     messages = []
@@ -425,10 +451,10 @@ def certified_pk_sweep(wing, flow, speeds, tolerance=DEFAULT_TOLERANCE, branches
     The damping crosses zero, so the error is measured absolutely: the largest change
     of any root between two discretizations, over the lowest in-vacuo frequency.
     """
-    # the in-vacuo frequencies of the branches converge first and cost one eigen-solve a level:
-    # the sweeps start where they are certified, rather than repeating every level below
+    # the in-vacuo frequencies of the branches converge first and are certified on one discretization: the sweeps
+    # start at it, rather than repeating every level below
     vacuum = certified_analysis(wing, flow, 1.0, ("frequencies",), branches, tolerance=tolerance, warn=False)
-    terms = max(START_TERMS, vacuum.discretization.terms - STEP)
+    terms = max(START_TERMS, vacuum.discretization.terms)
     system = FlutterSystem(wing, flow, Discretization(terms))
     p = system.pk_sweep(speeds, branches)
     while True:

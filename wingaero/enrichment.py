@@ -32,7 +32,8 @@ import scipy.linalg
 
 from .aerodynamics import operator
 from .galerkin import GalerkinModel
-from .static import static_aero_matrix
+from .refine import JUMP_G
+from .static import divergence_pressure, divergence_speed, static_aero_matrix
 
 #: largest residual of representing the coarser trial functions on the finer ones [-] (they nest exactly)
 NESTED = 1e-9
@@ -108,10 +109,6 @@ PRECISION = {"natural_frequencies": 1e-12, "divergence_speed": 1e-12, "divergenc
              "flutter_speed": 1e-10, "flutter_frequency": 1e-10, "flutter_reduced_frequency": 1e-10,
              "flutter_mode": 0.0}
 
-#: how close to 1/omega_F^2 the nearest eigenvalue at k_F must be for the flutter point to be a neutral eigenpair [-]
-#: (the root finding leaves |g| near 1e-10; a jump between two branches leaves percent)
-NEUTRAL = 1e-7
-
 #: the relative shift of an eigenvalue that keeps its pencil invertible for inverse iteration [-]
 SHIFT = 1e-10
 
@@ -130,7 +127,7 @@ def null_vectors(L, B, steps=2):
 
 
 class Enrichment:
-    """The finer discretization of a solved one, assembled but not solved: what :mod:`wingaero.enrichment` needs.
+    """The finer discretization of a solved one, assembled but not solved, and the estimates made with it.
 
     Parameters
     ----------
@@ -172,34 +169,44 @@ class Enrichment:
         relative = abs(d / mu)  # q = 1/mu; V ~ sqrt(q)
         return relative, relative / 2
 
+    def no_divergence(self, max_speed, flow):
+        """The errors of "no divergence below ``max_speed``" [-]: 0 when the finer matrices find none there either,
+        infinite when they do (two discretizations disagree whether it exists)."""
+        q = divergence_pressure(self.fine, flow) if flow.density > 0 else None
+        v = divergence_speed(q, flow.density, self.fine.wing.sweep_rad)
+        return (0.0, 0.0) if v is None or v > max_speed else (np.inf, np.inf)
+
     def flutter(self, point, flow):
         r"""Estimated relative errors of the flutter speed, frequency and reduced frequency [-] at ``point``.
 
         The enrichment changes :math:`\mu = (1 + i g)/\omega^2` at the neutral :math:`k_F` by :math:`\delta\mu`;
         the neutral point moves to where :math:`g = \mathrm{Im}\,\mu / \mathrm{Re}\,\mu` is zero again,
-        :math:`\delta k = -\mathrm{Im}\,\delta\mu / \mathrm{Im}\,\mu'` with :math:`\mu' = d\mu/dk` (the
-        eigenvalue's derivative, :math:`y^H A'(k) x / y^H K x`), so that
-        :math:`\delta\omega/\omega = -\tfrac12 (\mathrm{Re}\,\delta\mu + \mathrm{Re}\,\mu'\,\delta k)/\mathrm{Re}\,\mu`
+        :math:`\delta k = -(\mathrm{Im}\,\mu + \mathrm{Im}\,\delta\mu) / \mathrm{Im}\,\mu'` (:math:`\mathrm{Im}\,\mu`:
+        what the root finding left of g) with :math:`\mu' = d\mu/dk` (the
+        eigenvalue's derivative, :math:`y^H A'(k) x / y^H K x`), so that, against the reported
+        :math:`\mu_F = 1/\omega_F^2`,
+        :math:`\delta\omega/\omega = -\tfrac12 (\mathrm{Re}\,\mu + \mathrm{Re}\,\delta\mu + \mathrm{Re}\,\mu'\,\delta k - \mu_F)/\mu_F`
         and, with :math:`V = \omega b / (k \cos\Lambda)`, :math:`\delta V / V = \delta\omega/\omega - \delta k / k`.
         Infinite when the eigenvalue nearest :math:`1/\omega_F^2` at :math:`k_F` is farther from it than
-        :data:`NEUTRAL`: the point is then no neutral eigenpair of this discretization (a jump between two branches
+        :data:`wingaero.refine.JUMP_G`: the point is then no neutral eigenpair of this discretization (a jump between two branches
         the root finding converged to), and only solving the finer one can say what it is.
         """
         s, k = self.system, point.reduced_frequency
-        mu = 1 / point.angular_frequency**2  # neutral: g = 0
-        x, y = null_vectors(s.M + s.aero.matrix(k) - mu * (1 + SHIFT) * s.K, s.K)
-        nearest = (y.conj() @ (s.M + s.aero.matrix(k)) @ x) / (y.conj() @ s.K @ x)
-        if not abs(nearest / mu - 1) <= NEUTRAL:  # not a neutral eigenpair: nothing to perturb
+        reported = 1 / point.angular_frequency**2  # neutral: g = 0, to the root finding's tolerance
+        x, y = null_vectors(s.M + s.aero.matrix(k) - reported * (1 + SHIFT) * s.K, s.K)
+        mu = (y.conj() @ (s.M + s.aero.matrix(k)) @ x) / (y.conj() @ s.K @ x)  # the eigenvalue there
+        if not abs(mu / reported - 1) <= JUMP_G:  # no neutral eigenpair: nothing to perturb
             return np.inf, np.inf, np.inf
-        h = 1e-6 * k  # A(k) is smooth: a central difference is exact to ~1e-12; one-sided at the table's end
+        h = 1e-6 * k  # A(k) is smooth: a central difference, to ~1e-10 (round-off over h); one-sided at the table's end
         hi = k + h if k + h <= s.aero.k_max else k
         dA = (s.aero.matrix(hi) - s.aero.matrix(hi - 2 * h)) / (2 * h)
         dmu = (y.conj() @ dA @ x) / (y.conj() @ s.K @ x)
         aero = operator(self.fine, flow)
         L = self.fine.M + aero.matrix(k) - mu * self.fine.K
         d = eigenvalue_change(L, self.fine.K, self.on_fine(x[:, None]), self.on_fine(y[:, None]), self.F)[0]
-        dk = -d.imag / dmu.imag
-        dw = -0.5 * (d.real + dmu.real * dk) / mu.real
+        # the finer root: Im(mu + d) + Im(mu') dk = 0, from the coarse eigenvalue (g within JUMP_G of 0)
+        dk = -(mu.imag + d.imag) / dmu.imag
+        dw = -0.5 * (mu.real + d.real + dmu.real * dk - reported) / reported
         return abs(dw - dk / k), abs(dw), abs(dk / k)
 
 
@@ -207,10 +214,12 @@ def estimated_errors(level, flow, terms, count):
     """The estimated relative errors of a :class:`wingaero.convergence.Level`'s results (keyed like
     :func:`wingaero.convergence.numbers`) against ``terms`` terms per field, from its own discretization.
 
-    A result that does not exist has error 0, as between two discretizations that agree it does not; a branch
-    label cannot change under a change this small, so its error is 0 too. No estimate of a result that exists
-    is below the solver's :data:`PRECISION`. Non-finite estimates (a pencil singular on the complement) are
-    infinite: the caller then solves the finer discretization.
+    A flutter point that does not exist below the limit has an infinite error: only a search on the finer
+    discretization can say there is none there either. A divergence that does not exist is looked for on the
+    finer matrices (one eigen-solve): error 0 when they find none below the limit either, infinite otherwise.
+    A branch label cannot change under a change this small, so its error is 0. No estimate of a result that
+    exists is below the solver's :data:`PRECISION`. Non-finite estimates (a pencil singular on the complement, a
+    point that is no neutral eigenpair) are infinite: the caller then solves the finer discretization.
 
     Parameters
     ----------
@@ -234,16 +243,16 @@ def estimated_errors(level, flow, terms, count):
         out["natural_frequencies"] = enrich.natural_frequencies(min(count, level.natural_frequencies.size))
     if level.divergence is not None:
         d = level.divergence
-        q, v = enrich.divergence(d.dynamic_pressure, flow) if d.found else (None, None)
+        q, v = enrich.divergence(d.dynamic_pressure, flow) if d.found else enrich.no_divergence(d.max_speed, flow)
         out.update(divergence_speed=v, divergence_dynamic_pressure=q)
     if level.flutter is not None:
         f = level.flutter
-        v, w, k = enrich.flutter(f, flow) if f.found else (None, None, None)
-        out.update(flutter_speed=v, flutter_frequency=w, flutter_reduced_frequency=k, flutter_mode=None if v is None else 0.0)
+        # no flutter below the limit: only a search of the finer discretization can confirm it
+        v, w, k = enrich.flutter(f, flow) if f.found else (np.inf, np.inf, np.inf)
+        out.update(flutter_speed=v, flutter_frequency=w, flutter_reduced_frequency=k, flutter_mode=0.0)
 
-    def bounded(key, e):
-        if e is None:
-            return 0.0
-        e = np.where(np.isfinite(e), np.maximum(e, PRECISION[key]), np.inf)
+    def bounded(key, e):  # 0 stays 0 (confirmed not to exist); inf stays inf
+        e = np.asarray(e, float)
+        e = np.where(np.isfinite(e), np.where(e == 0, 0.0, np.maximum(e, PRECISION[key])), np.inf)
         return e if e.ndim else float(e)
     return {key: bounded(key, e) for key, e in out.items()}

@@ -260,6 +260,10 @@ def _quadrature(bases, semispan, transverse_shear):
 WARN_CONDITION, REFUSE_CONDITION = 1e11, 1e14
 
 
+#: the most polynomial terms per field a discretization may have
+MOST_TERMS = 40
+
+
 @dataclass(frozen=True)
 class Discretization:
     """Polynomial terms per field (per element) and the layout of the trial functions.
@@ -291,7 +295,7 @@ class Discretization:
     elements: str = "stores"
 
     def __post_init__(self):
-        require_int("solution.terms", self.terms, 1, 40)
+        require_int("solution.terms", self.terms, 1, MOST_TERMS)
         require_choice("solution.basis", self.basis, BASES)
         require_choice("solution.elements", self.elements, ELEMENTS)
         if self.basis == "monomial" and self.elements != "single":

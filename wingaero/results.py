@@ -102,12 +102,12 @@ def _error_json(e):
 class ErrorEstimate:
     """Estimated relative discretization errors [-] of each result (None: not computed).
 
-Each is either ``ESTIMATE_GUARD`` times the result's estimated relative change to ``STEP``
+    Each is either ``ESTIMATE_GUARD`` times the result's estimated relative change to ``STEP``
     more terms, from its own discretization (:mod:`wingaero.enrichment`), or the relative change
-    between two solved discretizations ``STEP`` terms apart (:mod:`wingaero.convergence`): 0 where
-    a result does not exist (both agree it does not), infinite where only one of two finds it.
-    ``natural_frequencies`` is an array, one per mode; the branch label ``flutter_mode`` is 0 when
-    it cannot change and infinite otherwise.
+    between two solved discretizations ``STEP`` terms apart (:mod:`wingaero.convergence`). It is 0
+    where a result does not exist and the finer discretization confirms it, infinite where only one
+    of two finds it. ``natural_frequencies`` is an array, one per mode; the branch label
+    ``flutter_mode`` is 0 when it cannot change and infinite otherwise.
 
     Attributes
     ----------

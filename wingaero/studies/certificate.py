@@ -1,9 +1,9 @@
 """The certificate on one discretization against the truth, on the audit sets of the flutter search.
 
 For every wing of the three audit sets, the refinement's levels from ``START_TERMS`` terms are solved one
-after the other, as the two-level rule does, until two successive ones agree within the tolerance; at each
-level the estimated change of every result to ``STEP`` more terms (:mod:`wingaero.enrichment`, from that level
-alone) is stored beside the true change, found by solving the finer level. The book measures from it how
+after the other, each with its own global flutter search, until two successive ones agree within the tolerance;
+at each level the estimated change of every result to ``STEP`` more terms (:mod:`wingaero.enrichment`, from that
+level alone) is stored beside the true change, found by solving the finer level. The book measures from it how
 sharp the estimate is and whether it would ever have accepted a level whose true change exceeds the tolerance.
 """
 import itertools
@@ -28,15 +28,23 @@ MODES = 8
 CALIBRATION_WINGS = 1500
 CONDITIONS = [(0.0, "clean", True), (0.0, "clean", False), (0.0, "tip store", True), (45.0, "tip store", True),
               (-30.0, "clean", True), (30.0, "wing and tip stores", True)]
-#: the results compared, as keyed by :func:`wingaero.convergence.numbers`
-QUANTITIES = ("flutter_speed", "flutter_frequency", "divergence_speed")
+#: the results compared, as keyed by :func:`wingaero.convergence.numbers` (the divergence pressure's change is
+#: twice the speed's)
+COMPARED = ("natural_frequencies", "flutter_speed", "flutter_frequency", "flutter_reduced_frequency", "divergence_speed")
+
+
+#: the paper wing's and the plate's audit grids: ply angles every PLY_STEP degrees (FAST_PLY_STEP fast), the sweeps
+PLY_STEP, FAST_PLY_STEP = 5.0, 45.0
+PAPER_SWEEPS, PLATE_SWEEPS = (0.0, 15.0, 30.0, 45.0), (-30.0, 0.0, 30.0)
+CONFIGURATIONS = ("clean", "tip store", "wing and tip stores")
 
 
 def audit_wings(kind, fast=False):
-    """The wings of one audit set (a list of specs, see :func:`audit_wing`): ``paper``, the paper wing on a 5°
-    ply-angle grid × 4 sweeps × 3 store combinations × 2 theories (888); ``plates``, the graphite-epoxy plate with
-    a 10 % tip store on a 5° grid × 3 sweeps (111); ``calibration``, random wings of the calibration's space at
-    random conditions (seed 2). ``fast``: every 45° (paper, plates) and 20 calibration wings.
+    """The wings of one audit set (a list of specs, see :func:`audit_wing`): ``paper``, the paper wing on the
+    :data:`PLY_STEP` ply-angle grid × :data:`PAPER_SWEEPS` × :data:`CONFIGURATIONS` × both theories; ``plates``,
+    the graphite-epoxy plate with a 10 % tip store on that grid × :data:`PLATE_SWEEPS`; ``calibration``,
+    :data:`CALIBRATION_WINGS` random wings of the calibration's space at random :data:`CONDITIONS` (seed 2).
+    ``fast``: every :data:`FAST_PLY_STEP` degrees and the first 20 calibration wings.
 
     Parameters
     ----------
@@ -48,13 +56,12 @@ def audit_wings(kind, fast=False):
     list
         (kind, arguments) specs.
     """
-    step = 45.0 if fast else 5.0
-    angles = [float(a) for a in np.arange(-90.0, 90.1, step)]
+    angles = [float(a) for a in np.arange(-90.0, 90.1, FAST_PLY_STEP if fast else PLY_STEP)]
     if kind == "paper":
         return [("paper", (None, p, s, c, t)) for p, s, c, t in itertools.product(
-            angles, (0.0, 15.0, 30.0, 45.0), ("clean", "tip store", "wing and tip stores"), (True, False))]
+            angles, PAPER_SWEEPS, CONFIGURATIONS, (True, False))]
     if kind == "plates":
-        return [("plates", (p, s)) for p, s in itertools.product(angles, (-30.0, 0.0, 30.0))]
+        return [("plates", (p, s)) for p, s in itertools.product(angles, PLATE_SWEEPS)]
     rng = random.Random(2)
     wings = [("calibration", ({k: rng.choice(list(u.grid)) for k, u in UNKNOWNS.items()},
                               float(rng.choice(np.arange(-90.0, 90.1, 5.0))), *rng.choice(CONDITIONS)))
@@ -92,15 +99,17 @@ def _padded(values, size):
 
 
 def _ladder(spec):
-    """The levels of one wing: terms, estimated and true changes (0 where neither level finds the result)."""
+    """The levels of one wing: terms, estimated and true changes."""
     wing, flow, limit = audit_wing(spec)
     level, rows = analysis(wing, flow, Discretization(START_TERMS), limit, count=MODES), []
     while True:
         terms = level.system.model.discretization.terms
-        finer = analysis(wing, flow, Discretization(terms + STEP), limit, count=MODES, near=level)
+        # the finer level searched afresh, not refined from this one's point: a crossing of another branch that
+        # only the finer level has, or a flutter point only one of the two finds, shows in its true change
+        finer = analysis(wing, flow, Discretization(terms + STEP), limit, count=MODES)
         estimate, true = estimated_errors(level, flow, terms + STEP, MODES), changes(level, finer)
         row = {"terms": terms}
-        for key in ("natural_frequencies",) + QUANTITIES:
+        for key in COMPARED:
             size = MODES if key == "natural_frequencies" else 1
             row[key] = tuple(_padded(d[key], size) for d in (estimate, true))
         row["flutter_mode"] = float(true["flutter_mode"])
@@ -150,13 +159,13 @@ def certificate_audit(fast=False, engine=None):
     ladders = engine_map(engine, _ladder, specs, "certificate audit")
     shape = (len(specs), LEVELS.size)
     values = {f"{key}_{part}": np.full(shape + ((MODES,) if key == "natural_frequencies" else ()), np.nan)
-              for key in ("natural_frequencies",) + QUANTITIES for part in ("estimate", "change")}
+              for key in COMPARED for part in ("estimate", "change")}
     branch = np.full(shape, np.nan)
     for i, ladder in enumerate(ladders):
         for row in ladder:
             j = int(np.searchsorted(LEVELS, row["terms"]))
             branch[i, j] = row["flutter_mode"]
-            for key in ("natural_frequencies",) + QUANTITIES:
+            for key in COMPARED:
                 for part, v in zip(("estimate", "change"), row[key]):
                     values[f"{key}_{part}"][i, j] = v if key == "natural_frequencies" else v[0]
     data = {"audit_set": _var("wing", [s[0] for s in specs], "1", "audit set of the wing"),
@@ -169,7 +178,9 @@ def certificate_audit(fast=False, engine=None):
         what = "estimated from the level alone" if part == "estimate" else "found by solving the finer level"
         data[key.replace("natural_frequencies", "frequency")] = _var(
             dims, v, "1", f"relative change of the {quantity.replace('_', ' ')} to {STEP} more terms per field, {what}",
-            comment=NOT_SOLVED + "; 0 where neither level finds the result")
+            comment=NOT_SOLVED + ("; a change is 0 where neither level finds the result, inf where one does; an "
+                                  "estimate is inf where the level has no flutter below the limit or its flutter point "
+                                  "is no neutral eigenpair, 0 where neither finds divergence"))
     coords = [_coord("wing", labels, "1", "the wing: its audit set, its place in it, the wing and its condition"),
               _coord("terms", LEVELS, "1", "polynomial terms per field of the level"),
               _coord("mode", np.arange(1, MODES + 1), "1", "in-vacuo mode")]
@@ -178,10 +189,11 @@ def certificate_audit(fast=False, engine=None):
                     guard=ESTIMATE_GUARD)
     return finalize(ds, "The certificate on one discretization against the truth",
                     {"sets": {k: len(v) for k, v in sets.items()},
-                     "calibration_seed": 2, "modes": MODES},
-                    "For every wing of the flutter search's audit sets (the paper wing on a 5-degree ply-angle grid, "
-                    "4 sweeps, 3 store combinations and both theories; the graphite-epoxy plate with a tip store; 1500 "
-                    "random wings of the calibration's space), each refinement level's estimated relative change of "
-                    "its natural frequencies, flutter speed and frequency and divergence speed to two more terms per "
-                    "field (from the level alone, by the hierarchical enrichment) and the true change (by solving "
-                    "the finer level), until two successive levels agree within the tolerance.")
+                     "calibration_seed": 2, "modes": MODES, "ply_step_deg": FAST_PLY_STEP if fast else PLY_STEP},
+                    f"For every wing of the flutter search's audit sets ({len(sets['paper'])} of the paper wing over "
+                    f"ply angle, sweep, stores and theory; {len(sets['plates'])} of the graphite-epoxy plate with a "
+                    f"tip store; {len(sets['calibration'])} random wings of the calibration's space), each refinement "
+                    "level's estimated relative change of its natural frequencies, flutter speed, frequency and "
+                    f"reduced frequency and divergence speed to {STEP} more terms per field (from the level alone, by "
+                    "the hierarchical enrichment) and the true change (by solving the finer level, its flutter point "
+                    "searched afresh), until two successive levels agree within the tolerance.")
