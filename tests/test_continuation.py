@@ -11,7 +11,7 @@ import pytest
 
 from wingaero.analysis import analyze
 from wingaero.cases import parse_case
-from wingaero.convergence import BLOCK, DEFAULT_TOLERANCE, START_TERMS, blocks, continued, in_blocks
+from wingaero.convergence import BLOCK, DEFAULT_TOLERANCE, START_TERMS, STEP, blocks, continued, in_blocks
 from wingaero.engine import Engine
 from wingaero.galerkin import Discretization
 from wingaero.paper import load_paper_case
@@ -44,7 +44,11 @@ def test_a_continued_refinement_starts_at_its_neighbours_level():
     case = parse_case(plate_with_tip_store(20.0))
     neighbour = analyze(case).wing.certified
     assert continued(None, None).terms == START_TERMS
+    assert neighbour.certificate == "estimate"
     assert continued(None, neighbour).terms == max(START_TERMS, neighbour.discretization.terms)
+    # a neighbour certified by two solved discretizations reports the finer: its coarser may do here
+    two = replace(neighbour, certificate="two discretizations")
+    assert continued(None, two).terms == max(START_TERMS, neighbour.discretization.terms - STEP)
     assert continued(Discretization(30), neighbour).terms == 30  # never below the case's own start
     # a neighbour that did not converge says nothing of the level this wing needs
     assert continued(None, replace(neighbour, converged=False)).terms == START_TERMS

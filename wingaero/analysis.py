@@ -112,7 +112,8 @@ class WingAnalysis:
             "discretization_error": r.error.to_json(),
             "discretization": {"elements": disc.elements, "basis": disc.basis, "terms": disc.terms,
                                "element_breaks": [float(x) for x in self.breaks],
-                               "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged},
+                               "unknowns": r.unknowns, "tolerance": case.tolerance, "converged": r.converged,
+                               "certificate": r.certificate},
         }
 
     def mach_warning(self):

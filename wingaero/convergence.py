@@ -100,10 +100,11 @@ def relative_change(a, b):
     return float(out[0]) if scalar else out
 
 
-def _certified(level, error, disc, tolerance, converged):
+def _certified(level, error, disc, tolerance, converged, certificate="two discretizations"):
     return CertifiedAnalysis(natural_frequencies=level.natural_frequencies, divergence=level.divergence,
                              flutter=level.flutter, error=ErrorEstimate(**error), discretization=disc,
-                             unknowns=level.unknowns, tolerance=tolerance, converged=converged, system=level.system)
+                             unknowns=level.unknowns, tolerance=tolerance, converged=converged, system=level.system,
+                             certificate=certificate)
 
 
 def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=False, max_terms=MAX_TERMS,
@@ -143,7 +144,7 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
             change = estimate(level, disc.terms + STEP)
             error = guarded(change)
             if within(error) or disc.terms + STEP > max_terms:
-                return _certified(level, error, disc, tolerance, within(error))
+                return _certified(level, error, disc, tolerance, within(error), "estimate")
             # only results without an estimate (no flutter below the limit) fail: one step, to search for them
             falling = any(np.any(np.isfinite(e) & (np.asarray(e) > tolerance)) for e in error.values())
             try:  # the rate: the change to two steps more
@@ -231,8 +232,10 @@ def continued(discretization, previous):
     """Where the refinement of a wing near an already certified one starts (continuation along a sweep).
 
     ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
-    refinement starts at the discretization certified there, the one this wing most likely needs, and never
-    below ``discretization`` (default ``START_TERMS`` terms, the element layout); from ``discretization``
+    refinement starts at the discretization certified there when its estimate certified it, the one this wing
+    most likely needs; ``STEP`` terms below it when two solved discretizations did (the finer of them is
+    reported, the coarser may do here: without it, a run of wings whose certificate needs two discretizations,
+    a flutter point absent below the limit, would climb ``STEP`` terms a wing); and never below ``discretization`` (default ``START_TERMS`` terms, the element layout); from ``discretization``
     itself when ``previous`` did not converge (its level says nothing of what this wing needs). The result is
     certified as any other (:func:`certify`). It is never coarser than ``previous`` and may be finer than a
     refinement from ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
@@ -244,7 +247,8 @@ def continued(discretization, previous):
     disc = discretization or Discretization(START_TERMS)
     if previous is None or not previous.converged:
         return disc
-    return disc.with_terms(max(disc.terms, previous.discretization.terms))
+    below = 0 if previous.certificate == "estimate" else STEP
+    return disc.with_terms(max(disc.terms, previous.discretization.terms - below))
 
 
 #: consecutive grid points (of a sweep in C order, so a block may wrap to the next row; of a study along one curve) one

@@ -178,6 +178,9 @@ class CertifiedAnalysis:
         Whether every error estimate is within ``tolerance``.
     system : wingaero.flutter.FlutterSystem
         The reduced matrices of ``discretization`` (for mode shapes, labels and V-g diagrams).
+    certificate : str
+        How the errors were found: "estimate" (on ``discretization`` alone, :mod:`wingaero.enrichment`) or
+        "two discretizations" (the change from the coarser one solved, or to the finer one with fixed terms).
     """
 
     natural_frequencies: Optional[np.ndarray]
@@ -189,6 +192,7 @@ class CertifiedAnalysis:
     tolerance: float
     converged: bool
     system: object
+    certificate: str = "two discretizations"
 
     @property
     def worst(self):
