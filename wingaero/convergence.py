@@ -186,7 +186,7 @@ def significant(error, digits=2):
     Parameters
     ----------
     error : float or numpy.ndarray
-        Relative errors [-] (0 and inf kept).
+        Relative errors [-] (zero and infinity kept as they are).
     digits : int
 
     Returns

@@ -222,10 +222,12 @@ def largest_change(new, reference):
             worst[name] = np.inf
             continue
         nan_mismatch = np.isnan(x) != np.isnan(y)
-        scale = np.nanmax(np.abs(y)) if np.any(np.isfinite(y)) else 1.0
+        finite = np.isfinite(y)
+        scale = np.max(np.abs(y[finite])) if np.any(finite) else 1.0
         denominator = np.maximum(np.abs(y), FLOOR * (scale or 1.0))
-        with np.errstate(invalid="ignore"):
-            diff = np.where(np.isnan(x) | np.isnan(y), 0.0, np.abs(x - y) / np.where(denominator > 0, denominator, 1.0))
+        with np.errstate(invalid="ignore"):  # equal elements (an infinite error against the same) differ by 0
+            diff = np.where(np.isnan(x) | np.isnan(y) | (x == y), 0.0,
+                            np.abs(x - y) / np.where(denominator > 0, denominator, 1.0))
         worst[name] = np.inf if nan_mismatch.any() else float(np.max(diff, initial=0.0))
     return worst
 

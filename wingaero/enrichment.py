@@ -14,8 +14,9 @@ From the coarser eigenpair :math:`(\lambda_0, x)`, left eigenvector :math:`y`, o
 
 .. math::
 
-    \delta\lambda = -\frac{s^H (F^H L(\lambda_0) F)^{-1} r}{Y^H B X}, \qquad
-    r = F^H L(\lambda_0) X, \quad s = F^H L(\lambda_0)^H Y, \quad X = E x, \quad Y = E y,
+    \delta\lambda = -\frac{s^H (F^H L(\lambda_0) F)^{-1} r}{Y^H B X},
+
+with :math:`r = F^H L(\lambda_0) X`, :math:`s = F^H L(\lambda_0)^H Y`, :math:`X = E x`, :math:`Y = E y`,
 
 second order in the residual :math:`r` (book, "Derivation", the certificate on one discretization). The
 residual's part on the coarser space vanishes (it is a Galerkin solution), so only :math:`F^H L X` enters. The

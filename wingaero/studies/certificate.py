@@ -170,7 +170,7 @@ def certificate_audit(fast=False, engine=None):
                     values[f"{key}_{part}"][i, j] = v if key == "natural_frequencies" else v[0]
     data = {"audit_set": _var("wing", [s[0] for s in specs], "1", "audit set of the wing"),
             "flutter_mode_change": _var(("wing", "terms"), branch, "1",
-                                        "0 where the finer level finds the same critical branch, else inf",
+                                        "0 where the finer level finds the same critical branch, infinite otherwise",
                                         comment=NOT_SOLVED)}
     for key, v in values.items():
         quantity, part = key.rsplit("_", 1)
