@@ -28,6 +28,8 @@ The pencils are Eq. (20) in the k-method's form :math:`M + A(k) - \mu K` (flutte
 in-vacuo :math:`K - \omega^2 M` and the static :math:`A_s - \mu K` (divergence, :math:`q_n = 1/\mu`), all on the
 coefficient vector q; the condensed coordinates a of the solver enter through q = T a, which is exact.
 """
+import functools
+
 import numpy as np
 import scipy.linalg
 
@@ -54,16 +56,26 @@ def embedding(coarse, fine):
     Returns
     -------
     numpy.ndarray
-        E (fine.ndof, coarse.ndof).
+        E (fine.ndof, coarse.ndof), read-only.
 
     Raises
     ------
     ValueError
         Naming ``solution.terms``, when the coarser functions are not among the finer ones (another wing's breaks).
     """
-    E = np.zeros((fine.ndof, coarse.ndof))
-    for field in coarse.fields:
-        bc, bf = coarse.bases[field], fine.bases[field]
+    return _nesting(tuple(coarse.bases.items()), tuple(fine.bases.items()))[0]
+
+
+@functools.lru_cache(maxsize=64)
+def _nesting(coarse, fine):
+    """E (:func:`embedding`) and an orthonormal basis of its complement (the null space of E^T) for the fields'
+    ``coarse`` and ``fine`` bases ((field, FieldBasis) pairs in block order). Both depend on the layout alone, not
+    on the laminate, the stores' inertia or the flow, so a sweep's points share them; the bases are cached and
+    immutable, which makes them the key."""
+    sizes = [[b.size for _, b in bases] for bases in (coarse, fine)]
+    rows, cols = (np.concatenate([[0], np.cumsum(n)]) for n in sizes[::-1])
+    E = np.zeros((rows[-1], cols[-1]))
+    for i, ((field, bc), (_, bf)) in enumerate(zip(coarse, fine)):
         pc, pf = bc.degree + 1, bf.degree + 1
         Zc = np.zeros((bf.elements * pf, bc.size))
         for e in range(bc.elements):
@@ -71,10 +83,12 @@ def embedding(coarse, fine):
         P = np.linalg.lstsq(bf.Z, Zc, rcond=None)[0]
         misfit = np.max(np.abs(bf.Z @ P - Zc), initial=0.0) / max(np.max(np.abs(Zc)), 1e-300)
         if misfit > NESTED:
-            raise ValueError(f"solution.terms: the {field} functions of {coarse.discretization.terms} terms do not nest "
-                             f"in those of {fine.discretization.terms} (misfit {misfit:.1e})")
-        E[fine.block(field), coarse.block(field)] = P
-    return E
+            raise ValueError(f"solution.terms: the {bc.size} {field} functions do not nest in the {bf.size} finer "
+                             f"ones (misfit {misfit:.1e})")
+        E[rows[i]:rows[i + 1], cols[i]:cols[i + 1]] = P
+    F = scipy.linalg.null_space(E.T)
+    E.flags.writeable = F.flags.writeable = False
+    return E, F
 
 
 def eigenvalue_change(L, B, X, Y, F):
@@ -141,10 +155,10 @@ class Enrichment:
     def __init__(self, system, terms):
         self.system = system
         self.fine = GalerkinModel(system.model.wing, system.model.discretization.with_terms(terms))
-        self.E = E = embedding(system.model, self.fine)
+        E, F = _nesting(tuple(system.model.bases.items()), tuple(self.fine.bases.items()))
         # the complement made K-orthogonal to the coarser space: the stiffness then couples neither way, and the
         # pencils' coupling is mass and air alone, small, so that one Newton step is sharp
-        K, F = self.fine.K, scipy.linalg.null_space(E.T)
+        self.E, K = E, self.fine.K
         self.F = F - E @ np.linalg.solve(E.T @ K @ E, E.T @ K @ F)
 
     def on_fine(self, a):
