@@ -37,6 +37,17 @@ def test_k_method_and_pk_agree(goland_system):
     assert r.pk_angular_frequency == pytest.approx(r.angular_frequency, rel=1e-6)
 
 
+@pytest.mark.parametrize("off", [1e-3, -1e-2])
+def test_pk_check_started_off_the_root_iterates_to_it(goland_system, off):
+    """From the k-method's point the p-k root is one secant step away (measured 4e-13 on a ply sweep); started
+    off it, the check iterates and finds the same root."""
+    r = goland_system.flutter(max_speed=400.0)
+    shape = goland_system.neutral_shape(r)
+    speed, omega = goland_system.pk_flutter(r.speed * (1 + off), r.angular_frequency, shape)
+    assert speed == pytest.approx(r.pk_speed, rel=1e-9)
+    assert omega == pytest.approx(r.pk_angular_frequency, rel=1e-9)
+
+
 def test_pk_damping_changes_sign_at_the_flutter_speed(goland_system):
     r = goland_system.flutter(max_speed=400.0)
     ds = goland_system.vg_dataset([0.97 * r.speed, 1.03 * r.speed])

@@ -113,28 +113,39 @@ def pk_sweep(system, speeds, branches=None):
     return out
 
 
-def pk_flutter(system, speed, omega, vec):
+def pk_flutter(system, speed, omega, vec, tol=1e-10):
     """Zero of the p-k damping 2 Re(p)/Im(p) near a k-method flutter point (secant iteration): the speed [m/s] and
     circular frequency [rad/s].
+
+    On the same matrices the k-method's neutral point is the p-k root to the root finding's tolerance, so the
+    secant step from ``speed`` and a speed 1e-4 above it lands within ``tol`` of ``speed`` and the two tracks
+    decide it (the frequency interpolated between them); only where it does not is the secant iterated.
 
     Returns (None, None) if p-k does not find a neutral point within 2 % of ``speed``.
     """
     ref = vec[:, None]
 
-    def damping(V):
+    def root(V):
         if not (np.isfinite(V) and abs(V / speed - 1) < 0.5):  # a secant step far off: no neutral point here
             raise RuntimeError("p-k left the neighbourhood of the k-method point")
-        p, _ = pk_track(system, V, [omega], ref)
-        return 2 * p[0].real / p[0].imag
+        return pk_track(system, V, [omega], ref)[0][0]
+
+    def damping(V):
+        p = root(V)
+        return 2 * p.real / p.imag
 
     try:
-        V = scipy.optimize.newton(damping, speed, x1=speed * (1 + 1e-4), tol=1e-10 * speed, maxiter=30)
+        (p0, p1), V1 = (root(V) for V in (speed, speed * (1 + 1e-4))), speed * (1 + 1e-4)
+        g0, g1 = (2 * p.real / p.imag for p in (p0, p1))
+        V = speed - g0 * (V1 - speed) / (g1 - g0)
+        if abs(V - speed) <= tol * speed:
+            return float(V), float(p0.imag + (p1.imag - p0.imag) * (V - speed) / (V1 - speed))
+        V = scipy.optimize.newton(damping, speed, x1=V1, tol=tol * speed, maxiter=30)
     except (RuntimeError, np.linalg.LinAlgError):
         return None, None
     if not abs(V / speed - 1) < 0.02:
         return None, None
-    p, _ = pk_track(system, V, [omega], ref)
-    return float(V), float(p[0].imag)
+    return float(V), float(root(V).imag)
 
 
 def vg_dataset(system, speeds, omega_h=None, roots=None):
