@@ -7,6 +7,56 @@ import os
 import platform
 import time
 
+def solves(rounds=3):
+    """What a point of ``points``' 37-angle ply sweep asks of LAPACK: the eigen-solves, linear solves and
+    factorizations by size, counted a point (a batched call counts each of its matrices), the time inside them and
+    the point's whole time, measured without the counting. What is neither is Python around them."""
+    import collections
+    import scipy.linalg
+    from wingaero.engine import open_engine
+    from wingaero.sweep import parse_vary, sweep
+    data = _plate_with_tip_store()
+    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
+
+    def point():
+        with open_engine(1, None) as engine:
+            t = time.perf_counter()
+            ds = sweep(data, ply, engine)
+            return (time.perf_counter() - t) / ds.flutter_speed.size, ds.flutter_speed.size
+    eig = eig_reference()
+    whole, points = min(point() for _ in range(rounds))
+    calls, spent = collections.Counter(), collections.Counter()
+
+    def counted(module, name):
+        solver, label = getattr(module, name), f"{module.__name__.split('.')[0]}.{name}"
+
+        def call(a, *args, **kwargs):
+            a = np.asarray(a)
+            t = time.perf_counter()
+            out = solver(a, *args, **kwargs)
+            spent[label, a.shape[-1]] += time.perf_counter() - t
+            calls[label, a.shape[-1]] += int(np.prod(a.shape[:-2], initial=1))
+            return out
+        setattr(module, name, call)
+    for name in ("eig", "eigh", "solve", "inv"):
+        counted(np.linalg, name)
+    for name in ("eig", "eigh", "lu_factor", "null_space"):
+        counted(scipy.linalg, name)
+    point()
+    print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us; a point of the sweep: {1e3 * whole:.2f} ms = "
+          f"{whole / eig:.0f} eigen-solves")
+    for name in sorted({kind for kind, _ in calls}):
+        sizes = sorted(n for kind, n in calls if kind == name)
+        if sizes:
+            time_in = sum(spent[name, n] for n in sizes) / points
+            print(f"  {name}: {sum(calls[name, n] for n in sizes) / points:.1f} a point, {1e3 * time_in:.2f} ms = "
+                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f}"
+                                                            for n in sizes) + ")")
+    inside = sum(spent.values()) / points
+    print(f"  inside LAPACK: {1e3 * inside:.2f} ms = {inside / eig:.0f} eigen-solves a point, "
+          f"{100 * inside / whole:.0f} % of the point")
+
+
 if __name__ == "__main__":  # one BLAS thread, as the command line runs (the issue's eig-ratio method)
     for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(_variable, "1")
@@ -167,9 +217,59 @@ def points(rounds=3):
     print(f"point of a 37-angle ply sweep, 1 process: {1e3 * swept:.2f} ms = {swept / eig:.0f} eigen-solves")
 
 
+def solves(rounds=3):
+    """What a point of ``points``' 37-angle ply sweep asks of LAPACK: the eigen-solves, linear solves and
+    factorizations by size, counted a point (a batched call counts each of its matrices), the time inside them and
+    the point's whole time, measured without the counting. What is neither is Python around them."""
+    import collections
+    import scipy.linalg
+    from wingaero.engine import open_engine
+    from wingaero.sweep import parse_vary, sweep
+    data = _plate_with_tip_store()
+    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
+
+    def point():
+        with open_engine(1, None) as engine:
+            t = time.perf_counter()
+            ds = sweep(data, ply, engine)
+            return (time.perf_counter() - t) / ds.flutter_speed.size, ds.flutter_speed.size
+    eig = eig_reference()
+    whole, points = min(point() for _ in range(rounds))
+    calls, spent = collections.Counter(), collections.Counter()
+
+    def counted(module, name):
+        solver, label = getattr(module, name), f"{module.__name__.split('.')[0]}.{name}"
+
+        def call(a, *args, **kwargs):
+            a = np.asarray(a)
+            t = time.perf_counter()
+            out = solver(a, *args, **kwargs)
+            spent[label, a.shape[-1]] += time.perf_counter() - t
+            calls[label, a.shape[-1]] += int(np.prod(a.shape[:-2], initial=1))
+            return out
+        setattr(module, name, call)
+    for name in ("eig", "eigh", "solve", "inv"):
+        counted(np.linalg, name)
+    for name in ("eig", "eigh", "lu_factor", "null_space"):
+        counted(scipy.linalg, name)
+    point()
+    print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us; a point of the sweep: {1e3 * whole:.2f} ms = "
+          f"{whole / eig:.0f} eigen-solves")
+    for name in sorted({kind for kind, _ in calls}):
+        sizes = sorted(n for kind, n in calls if kind == name)
+        if sizes:
+            time_in = sum(spent[name, n] for n in sizes) / points
+            print(f"  {name}: {sum(calls[name, n] for n in sizes) / points:.1f} a point, {1e3 * time_in:.2f} ms = "
+                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f}"
+                                                            for n in sizes) + ")")
+    inside = sum(spent.values()) / points
+    print(f"  inside LAPACK: {1e3 * inside:.2f} ms = {inside / eig:.0f} eigen-solves a point, "
+          f"{100 * inside / whole:.0f} % of the point")
+
+
 if __name__ == "__main__":
     import sys
     if sys.argv[1:2] == ["map"]:  # benchmarks/run.py map [ROW_STEP]
         two_ply_map(float(sys.argv[2]) if sys.argv[2:] else 1.0)
     else:
-        {"sweep": sweeps, "points": points}.get(sys.argv[1] if sys.argv[1:] else "", main)()
+        {"sweep": sweeps, "points": points, "solves": solves}.get(sys.argv[1] if sys.argv[1:] else "", main)()
