@@ -5,14 +5,14 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from wingaero.aerodynamics import Flow, StripTheory, operator, strip_coefficients, theodorsen
+from wingaero.aerodynamics import Flow, StripTheory, loads_at, operator, strip_coefficients, theodorsen
 from wingaero.analysis import analyze
 from wingaero.cases import CaseError, parse_case, read_case_data
 from wingaero import lattice
-from wingaero.galerkin import Discretization, GalerkinModel
+from wingaero.galerkin import Discretization, FieldBasis, GalerkinModel, state_matrix_of
 from wingaero.lattice import PANEL_LEVELS, DoubletLattice, lift_slope, steady_matrix
 from wingaero.paper import load_paper_case
-from wingaero.section import IDX, STATE
+from wingaero.section import IDX
 from wingaero.static import static_aero_matrix
 
 
@@ -40,15 +40,15 @@ def test_lift_slope_converges_with_panels(AR):
 
 
 def _rigid_wing(semispan, x_ea=0.4):
-    """A model whose two coordinates are the rigid plunge h = 1 and pitch theta = 1 along the whole span."""
+    """A model whose two coordinates are the rigid plunge h = 1 and pitch theta = 1 along the whole span: one
+    constant (degree-0) trial function of each field."""
     wing = SimpleNamespace(semispan=semispan, chord=1.0, semichord=0.5, sweep_rad=0.0,
-                           section=SimpleNamespace(elastic_axis=x_ea))
-
-    def state_matrix(eta):
-        N = np.zeros((np.size(eta), len(STATE), 2))
-        N[:, IDX["h"], 0] = N[:, IDX["theta"], 1] = 1.0
-        return N
-    return SimpleNamespace(wing=wing, ndof=2, state_matrix=state_matrix)
+                           section=SimpleNamespace(elastic_axis=x_ea, transverse_shear=True))
+    constant = FieldBasis([0.0, 1.0], 0, np.ones((1, 1)))
+    model = SimpleNamespace(wing=wing, ndof=2, bases={"h": constant, "theta": constant})
+    N = state_matrix_of(tuple(model.bases.items()), semispan, True, np.linspace(0, 1, 5))
+    assert np.array_equal(N[:, [IDX["h"], IDX["theta"]]], np.broadcast_to(np.eye(2), (5, 2, 2)))
+    return model
 
 
 def _strip(model, k):
@@ -93,6 +93,18 @@ def test_table_interpolation_and_steady_limit(paper_model):
     assert np.array_equal(static_aero_matrix(model, flow), steady_matrix(model, flow))
     with pytest.raises(ValueError, match="doublet-lattice table"):
         op.matrix(np.array(op.k_max * 1.01))
+
+
+@pytest.mark.parametrize("k", [0.013, 0.31, 1.7])
+def test_loads_at_one_frequency_are_the_tables_spline(paper_model, k):
+    """A consistency check: the one-k loads (the enrichment's) weigh the pressure tables before the shapes, the
+    operator weighs its table of loads after; the same linear map, so equal to round-off, both models."""
+    model, flow = paper_model
+    for f in (flow, replace(flow, aerodynamics="strip")):
+        table = operator(model, f).matrix(k)
+        np.testing.assert_allclose(loads_at(model, f, k), table, rtol=0, atol=1e-12 * np.abs(table).max())
+    with pytest.raises(ValueError, match="doublet-lattice table"):
+        loads_at(model, flow, 2.5)
 
 
 def test_strip_theory_is_the_default(paper_model):

@@ -221,7 +221,7 @@ def field_bases(wing, discretization):
     return {f: _elementwise(tuple(breaks), r, cont[f], n) for f, r in root_orders(wing).items()}
 
 
-def _state_matrix(bases, semispan, transverse_shear, eta):
+def state_matrix_of(bases, semispan, transverse_shear, eta):
     """:meth:`GalerkinModel.state_matrix` of the fields' ``bases`` ((field, FieldBasis) pairs, in block order)."""
     eta = np.atleast_1d(np.asarray(eta, dtype=float))
     sizes = [b.size for _, b in bases]
@@ -249,7 +249,7 @@ def _quadrature(bases, semispan, transverse_shear):
     h = np.diff(breaks)
     eta = (breaks[:-1, None] + h[:, None] * (x + 1) / 2).ravel()
     weights = (h[:, None] * w / 2).ravel()
-    N = _state_matrix(bases, semispan, transverse_shear, eta)
+    N = state_matrix_of(bases, semispan, transverse_shear, eta)
     for a in (eta, weights, N):
         a.flags.writeable = False
     return eta, weights, N
@@ -384,7 +384,7 @@ class GalerkinModel:
         numpy.ndarray
             Shape (len(eta), len(STATE), ndof).
         """
-        return _state_matrix(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear, eta)
+        return state_matrix_of(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear, eta)
 
     def integral(self, local, weight=None):
         r"""The integral :math:`l \int_0^1 N^T L N \, d\eta` of the matrix ``local`` (:math:`L`) by Gauss quadrature;

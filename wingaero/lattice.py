@@ -19,6 +19,7 @@ import zipfile
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .galerkin import state_matrix_of
 from .section import IDX
 
 #: the meshes ``analyze`` refines through (chordwise, spanwise), until two successive ones agree
@@ -198,21 +199,20 @@ class DoubletLattice:
     k_max = K_MAX
 
     def __init__(self, model, flow, T=None):
-        wing = model.wing
-        T = np.eye(model.ndof) if T is None else T
-        self.size = T.shape[1]
         self.nodes = table_frequencies()
-        cos = np.cos(wing.sweep_rad)
-        k_bar = self.nodes * cos / wing.semichord
-        Q = pressure_tables(*_key(wing, flow), tuple(k_bar))
-        z_load, z_control, slope = _shapes(model, flow, T)
-        P = (z_load * planform(*_key(wing, flow)[:3], _panels(flow))["A"][:, None]).T @ Q  # (k, n, panels), by BLAS
+        loads, z_control, slope, k_bar, Q, scale = _parts(model, flow, T, self.nodes)
+        self.size = slope.shape[1]
+        P = loads @ Q  # (k, n, panels), one stacked product (BLAS)
         # Eq. (dlm-gaf): B(k_j) = rho b^2 / (2 cos^2 Lambda) Phi_l^T S Q(k_j) w_j, w / V = -(dz/dX + i k_bar z)
-        scale = flow.density * wing.semichord**2 / (2 * cos**2)
         self._H = -scale * (P @ slope + 1j * k_bar[:, None, None] * (P @ z_control))
-        self._spline = CubicSpline(self.nodes, np.eye(self.nodes.size))
+        self._spline = _basis_spline(tuple(self.nodes))
+
+    @functools.cached_property
+    def interpolation_error(self):
+        """The largest change of an entry of B, relative to the largest entry, when the spline through every other
+        table point predicts the points left out [-] (an upper estimate of the whole table's)."""
         coarse = CubicSpline(self.nodes[::2], self._H[::2])(self.nodes[1::2])
-        self.interpolation_error = float(np.max(np.abs(coarse - self._H[1::2])) / np.max(np.abs(self._H)))
+        return float(np.max(np.abs(coarse - self._H[1::2])) / np.max(np.abs(self._H)))
 
     @property
     def term_matrices(self):
@@ -221,15 +221,50 @@ class DoubletLattice:
 
     def k_weights(self, k):
         """The spline basis at ``k`` over k², k.shape + (points,); ValueError beyond the table."""
-        k = np.asarray(k, dtype=float)
-        if np.any(k > self.k_max * (1 + 1e-12)) or np.any(~(k > 0)):
-            raise ValueError(f"reduced frequency k: the doublet-lattice table holds 0 < k <= {self.k_max:g}")
-        return self._spline(k) / (k * k)[..., None]
+        return _k_weights(self._spline, k)
 
     def matrix(self, k):
         """A(k), stacked over the shape of ``k`` [kg]."""
         k = np.asarray(k, dtype=float)
         return np.tensordot(self.k_weights(k), self._H, axes=1)
+
+
+def loads_at(model, flow, k):
+    """A(k) [kg] of ``model`` on its own coefficients at one reduced frequency ``k``: :class:`DoubletLattice`'s
+    ``matrix(k)`` without the table's other points. A(k) is linear in the tables, so the spline weighs the pressure
+    tables before they meet the shapes, one product with them instead of one a table point (the enrichment's
+    finer model asks for one k only)."""
+    nodes = table_frequencies()
+    loads, z_control, slope, k_bar, Q, scale = _parts(model, flow, None, nodes)
+    c = _k_weights(_basis_spline(tuple(nodes)), k)
+    return -scale * loads @ (np.tensordot(c, Q, axes=1) @ slope + 1j * np.tensordot(c * k_bar, Q, axes=1) @ z_control)
+
+
+def _parts(model, flow, T, nodes):
+    """What the loads of Eq. (dlm-gaf) are made of on q = T a (T None: the identity): the load lines' shapes
+    weighted by the panel areas, transposed (n, panels), z and dz/dX at the control points (panels, n), the table's
+    k_bar, its pressure tables (k, panels, panels) and the scale rho b^2 / (2 cos^2 Lambda)."""
+    wing = model.wing
+    cos = np.cos(wing.sweep_rad)
+    k_bar = nodes * cos / wing.semichord
+    Q = pressure_tables(*_key(wing, flow), tuple(k_bar))
+    z_load, z_control, slope = _shapes(model, flow, np.eye(model.ndof) if T is None else T)
+    loads = (z_load * planform(*_key(wing, flow)[:3], _panels(flow))["A"][:, None]).T
+    return loads, z_control, slope, k_bar, Q, flow.density * wing.semichord**2 / (2 * cos**2)
+
+
+def _k_weights(spline, k):
+    """The table's spline basis at ``k`` over k², k.shape + (points,); ValueError beyond the table."""
+    k = np.asarray(k, dtype=float)
+    if np.any(k > K_MAX * (1 + 1e-12)) or np.any(~(k > 0)):
+        raise ValueError(f"reduced frequency k: the doublet-lattice table holds 0 < k <= {K_MAX:g}")
+    return spline(k) / (k * k)[..., None]
+
+
+@functools.lru_cache(maxsize=4)
+def _basis_spline(nodes):
+    """The cubic spline through the unit vectors at the table's ``nodes``: its value at k weighs the table's points."""
+    return CubicSpline(np.array(nodes), np.eye(len(nodes)))
 
 
 def steady_matrix(model, flow):
@@ -259,28 +294,42 @@ LOAD_POINTS = 4
 
 
 def _shapes(model, flow, T):
-    """z on the load lines, z at the control points and ∂z/∂X there, (panels, n) each (Eqs. dlm-normalwash, dlm-gaf).
+    """z on the load lines, z at the control points and ∂z/∂X there, (panels, n) each, on q = T a
+    (:func:`_panel_shapes` on the model's coefficients, reduced by T)."""
+    wing = model.wing
+    return tuple(shape @ T for shape in _panel_shapes(tuple(model.bases.items()), wing.section.transverse_shear,
+                                                      float(wing.semispan), float(wing.chord), float(wing.sweep_rad),
+                                                      float(wing.section.elastic_axis), _panels(flow)))
+
+
+@functools.lru_cache(maxsize=32)
+def _panel_shapes(bases, transverse_shear, semispan, chord, sweep, elastic_axis, panels):
+    """z on the load lines, z at the control points and ∂z/∂X there, (panels, ndof) each, on the coefficients of the
+    fields' ``bases`` (Eqs. dlm-normalwash, dlm-gaf); read-only, shared by every wing of this layout and planform
+    (a sweep over the laminate, the stores' inertia or the flow).
 
     z = h − (x1 − x0) θ at the station x2 of the point, held at the root's and the tip's values beyond them
     (the lattice's root and tip triangles move with the wing's end sections); ∂z/∂X = −θ cos Λ + (h′ − (x1 − x0) θ′)
     sin Λ inside the span, −θ cos Λ beyond. On the load lines, z is the mean along each panel's quarter-chord
     line (:data:`LOAD_POINTS` Gauss points), where its pressure acts uniformly across the strip.
     """
-    wing = model.wing
-    grid = planform(*_key(wing, flow)[:3], _panels(flow))
-    cos, sin = np.cos(wing.sweep_rad), np.sin(wing.sweep_rad)
-    x0 = (wing.section.elastic_axis - 0.5) * wing.chord
+    grid = planform(semispan, chord, sweep, panels)
+    cos, sin = np.cos(sweep), np.sin(sweep)
+    x0 = (elastic_axis - 0.5) * chord
 
     def fields(P):
         X, Y = P[:, 0], P[:, 1]
         x1, x2 = X * cos - Y * sin, X * sin + Y * cos
-        N = model.state_matrix(np.clip(x2 / wing.semispan, 0.0, 1.0)) @ T
+        N = state_matrix_of(bases, semispan, transverse_shear, np.clip(x2 / semispan, 0.0, 1.0))
+        h, theta, h1, theta1 = (N[:, IDX[name]] for name in ("h", "theta", "h1", "theta1"))
         arm = (x1 - x0)[:, None]
-        inside = ((x2 >= 0) & (x2 <= wing.semispan))[:, None]
-        return (N[:, IDX["h"]] - arm * N[:, IDX["theta"]],
-                -cos * N[:, IDX["theta"]] + inside * sin * (N[:, IDX["h1"]] - arm * N[:, IDX["theta1"]]))
+        inside = ((x2 >= 0) & (x2 <= semispan))[:, None]
+        return h - arm * theta, -cos * theta + inside * sin * (h1 - arm * theta1)
     t, w = np.polynomial.legendre.leggauss(LOAD_POINTS)
     P1, P3 = grid["offset_P1"], grid["offset_P3"]
     line = (P1[None] + 0.5 * (1 + t)[:, None, None] * (P3 - P1)[None]).reshape(-1, 3)
     z_load = np.einsum("g,gpi->pi", w / 2, fields(line)[0].reshape(LOAD_POINTS, len(P1), -1))
-    return (z_load, *fields(grid["offset_j"]))
+    out = (z_load, *fields(grid["offset_j"]))
+    for a in out:
+        a.flags.writeable = False
+    return out
