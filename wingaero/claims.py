@@ -40,6 +40,11 @@ PLY_RANGES = {"2": (-90, 90), "3": (-90, 90), "4": (-90, 90), "5": (-90, 90), "6
 DATASETS = ("fig02_divergence", "fig03_warping", "fig04_05_store_frequencies", "fig06_07_clean_flutter",
             "fig08_09_store_flutter", "fig10_hump", "fig11_12_store_flutter")
 SHEAR, KIRCHHOFF = "transverse shear (R = 81)", "Kirchhoff (R -> 0)"
+#: the tip store's mode-3 band [deg] the paper states (Figs. 8-9): lower and upper edge
+TIP_MODE3_BAND = (6.0, 20.0)
+#: how far [deg] each edge of the band computed may lie from :data:`TIP_MODE3_BAND` for the claim
+#: ``tip_store_mode3_band`` to be reproduced (its criterion)
+TIP_MODE3_SLACK = (3.0, 5.0)
 #: datasets that add context to a deciding number (read when present; they decide nothing)
 CONTEXT = ("shear_thickness",)
 
@@ -305,7 +310,7 @@ def _tip_mode3_band(d):
     if not runs:
         return "mode 3 never critical with the tip store", "not"
     text = "mode 3 critical at phi = " + ", ".join(f"{a:g}-{b:g}" if a != b else f"{a:g}" for a, b in runs) + " deg"
-    close = len(runs) == 1 and abs(runs[0][0] - 6) <= 3 and abs(runs[0][1] - 20) <= 5
+    close = len(runs) == 1 and all(abs(a - b) <= s for a, b, s in zip(runs[0], TIP_MODE3_BAND, TIP_MODE3_SLACK))
     return text, "reproduced" if close else "partly"
 
 
