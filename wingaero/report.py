@@ -21,6 +21,57 @@ def table(head, rows):
     return "\n".join(lines + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows])
 
 
+def quotient_error(quotient, *errors):
+    """The estimated error of a quotient of two results, from their estimated relative errors.
+
+    To first order the relative errors of a quotient's terms add; their sum assumes nothing of how
+    they are related (they may share a sign or cancel).
+
+    Parameters
+    ----------
+    quotient : float, numpy.ndarray or xarray.DataArray
+        The quotient [-].
+    *errors : float, numpy.ndarray or xarray.DataArray
+        The estimated relative errors of its numerator and denominator [-].
+
+    Returns
+    -------
+    float, numpy.ndarray or xarray.DataArray
+        The quotient's estimated absolute error [-].
+    """
+    return quotient * sum(errors)
+
+
+def pick_with_error(values, errors, pick):
+    """The smallest, median or largest of some results, with its estimated error.
+
+    NaN results (none below the search limit) are left out. The smallest's and the largest's error is their
+    own; the median's is the larger of its one or two central points' (the median of an even count is the
+    mean of two).
+
+    Parameters
+    ----------
+    values : array_like
+        The results, of any shape.
+    errors : array_like
+        Their estimated errors, of the same shape.
+    pick : {numpy.min, numpy.median, numpy.max}
+        Which result.
+
+    Returns
+    -------
+    (float, float)
+        The result picked and its estimated error.
+    """
+    values, errors = np.ravel(values), np.ravel(errors)
+    finite = np.isfinite(values)
+    values, errors = values[finite], errors[finite]
+    value = pick(values)
+    central = (np.argsort(values)[[(values.size - 1) // 2, values.size // 2]] if pick is np.median
+               else [np.argmin(abs(values - value))])
+    return float(value), float(np.max(errors[central]))
+
+
 def critical_branch_table(ds):
     """A Markdown table of the critical branches of a flutter dataset.
 
