@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from wingaero.aerodynamics import Flow, StripTheory, loads_at, operator, strip_coefficients, theodorsen
+from wingaero.aerodynamics import Flow, StripTheory, operator, strip_coefficients, theodorsen
 from wingaero.analysis import analyze
 from wingaero.cases import CaseError, parse_case, read_case_data
 from wingaero import lattice
@@ -95,16 +95,15 @@ def test_table_interpolation_and_steady_limit(paper_model):
         op.matrix(np.array(op.k_max * 1.01))
 
 
-@pytest.mark.parametrize("k", [0.013, 0.31, 1.7])
-def test_loads_at_one_frequency_are_the_tables_spline(paper_model, k):
-    """A consistency check: the one-k loads (the enrichment's) weigh the pressure tables before the shapes, the
-    operator weighs its table of loads after; the same linear map, so equal to round-off, both models."""
+def test_loads_reduce_like_the_coordinates(paper_model):
+    """A consistency check of the loads shared by a layout: the loads on q = T a are T^T A(k) T of those on q (the
+    pressures meet the shapes once a layout, the reduction comes after), and a second operator reuses them."""
     model, flow = paper_model
-    for f in (flow, replace(flow, aerodynamics="strip")):
-        table = operator(model, f).matrix(k)
-        np.testing.assert_allclose(loads_at(model, f, k), table, rtol=0, atol=1e-12 * np.abs(table).max())
-    with pytest.raises(ValueError, match="doublet-lattice table"):
-        loads_at(model, flow, 2.5)
+    T = np.random.default_rng(1).standard_normal((model.ndof, 5))
+    full, reduced = DoubletLattice(model, flow), DoubletLattice(model, flow, T)
+    expected = T.T @ full.term_matrices @ T
+    np.testing.assert_allclose(reduced.term_matrices, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    assert np.array_equal(DoubletLattice(model, flow).term_matrices, full.term_matrices)
 
 
 def test_strip_theory_is_the_default(paper_model):

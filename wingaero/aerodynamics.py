@@ -11,7 +11,6 @@ import numpy as np
 from scipy.special import hankel2
 
 from .checks import require_choice, require_int, require_positive, require_range
-from . import lattice
 from .lattice import DoubletLattice
 from .section import IDX
 
@@ -237,14 +236,6 @@ def operator(model, flow, T=None):
     if flow.aerodynamics == "doublet-lattice":
         return DoubletLattice(model, flow, T)
     return StripTheory(model, flow, T)
-
-
-def loads_at(model, flow, k):
-    """A(k) [kg] of ``operator(model, flow)`` at one reduced frequency ``k``, on the model's own coefficients: what a
-    model asked for one k needs (the doublet lattice then forms no table, :func:`wingaero.lattice.loads_at`)."""
-    if flow.aerodynamics == "doublet-lattice":
-        return lattice.loads_at(model, flow, k)
-    return StripTheory(model, flow).matrix(k)
 
 
 class StripTheory:

@@ -33,7 +33,7 @@ import functools
 import numpy as np
 import scipy.linalg
 
-from .aerodynamics import loads_at
+from .aerodynamics import operator
 from .galerkin import GalerkinModel
 from .refine import JUMP_G
 from .static import divergence_pressure, divergence_speed, static_aero_matrix
@@ -216,7 +216,7 @@ class Enrichment:
         hi = k + h if k + h <= s.aero.k_max else k
         dA = (s.aero.matrix(hi) - s.aero.matrix(hi - 2 * h)) / (2 * h)
         dmu = (y.conj() @ dA @ x) / (y.conj() @ s.K @ x)
-        L = self.fine.M + loads_at(self.fine, flow, k) - mu * self.fine.K
+        L = self.fine.M + operator(self.fine, flow).matrix(k) - mu * self.fine.K
         d = eigenvalue_change(L, self.fine.K, self.on_fine(x[:, None]), self.on_fine(y[:, None]), self.F)[0]
         # the finer root: Im(mu + d) + Im(mu') dk = 0, from the coarse eigenvalue (g within JUMP_G of 0)
         dk = -(mu.imag + d.imag) / dmu.imag

@@ -200,11 +200,15 @@ class DoubletLattice:
 
     def __init__(self, model, flow, T=None):
         self.nodes = table_frequencies()
-        loads, z_control, slope, k_bar, Q, scale = _parts(model, flow, T, self.nodes)
-        self.size = slope.shape[1]
-        P = loads @ Q  # (k, n, panels), one stacked product (BLAS)
+        wing = model.wing
+        cos = np.cos(wing.sweep_rad)
+        k_bar = self.nodes * cos / wing.semichord
+        slope, z = _coefficient_loads(model, flow, k_bar)
+        T = np.eye(model.ndof) if T is None else T
+        self.size = T.shape[1]
         # Eq. (dlm-gaf): B(k_j) = rho b^2 / (2 cos^2 Lambda) Phi_l^T S Q(k_j) w_j, w / V = -(dz/dX + i k_bar z)
-        self._H = -scale * (P @ slope + 1j * k_bar[:, None, None] * (P @ z_control))
+        scale = flow.density * wing.semichord**2 / (2 * cos**2)
+        self._H = -scale * T.T @ (slope + 1j * k_bar[:, None, None] * z) @ T
         self._spline = _basis_spline(tuple(self.nodes))
 
     @functools.cached_property
@@ -229,28 +233,27 @@ class DoubletLattice:
         return np.tensordot(self.k_weights(k), self._H, axes=1)
 
 
-def loads_at(model, flow, k):
-    """A(k) [kg] of ``model`` on its own coefficients at one reduced frequency ``k``: :class:`DoubletLattice`'s
-    ``matrix(k)`` without the table's other points. A(k) is linear in the tables, so the spline weighs the pressure
-    tables before they meet the shapes, one product with them instead of one a table point (the enrichment's
-    finer model asks for one k only)."""
-    nodes = table_frequencies()
-    loads, z_control, slope, k_bar, Q, scale = _parts(model, flow, None, nodes)
-    c = _k_weights(_basis_spline(tuple(nodes)), k)
-    return -scale * loads @ (np.tensordot(c, Q, axes=1) @ slope + 1j * np.tensordot(c * k_bar, Q, axes=1) @ z_control)
-
-
-def _parts(model, flow, T, nodes):
-    """What the loads of Eq. (dlm-gaf) are made of on q = T a (T None: the identity): the load lines' shapes
-    weighted by the panel areas, transposed (n, panels), z and dz/dX at the control points (panels, n), the table's
-    k_bar, its pressure tables (k, panels, panels) and the scale rho b^2 / (2 cos^2 Lambda)."""
+def _coefficient_loads(model, flow, k_bar):
+    """Phi_l^T S Q(k_bar_j) dz/dX and Phi_l^T S Q(k_bar_j) z on the model's own coefficients (k, ndof, ndof) each,
+    read-only (Eq. dlm-gaf without its scale): :func:`_layout_loads` of the model's layout and planform."""
     wing = model.wing
-    cos = np.cos(wing.sweep_rad)
-    k_bar = nodes * cos / wing.semichord
-    Q = pressure_tables(*_key(wing, flow), tuple(k_bar))
-    z_load, z_control, slope = _shapes(model, flow, np.eye(model.ndof) if T is None else T)
-    loads = (z_load * planform(*_key(wing, flow)[:3], _panels(flow))["A"][:, None]).T
-    return loads, z_control, slope, k_bar, Q, flow.density * wing.semichord**2 / (2 * cos**2)
+    return _layout_loads(_layout(model, flow), _key(wing, flow), tuple(float(k) for k in k_bar))
+
+
+@functools.lru_cache(maxsize=128)  # a sweep point of four store configurations holds ~60 (each up to ~3 MB)
+def _layout_loads(layout, key, k_bar):
+    """:func:`_coefficient_loads` of a ``layout`` (:func:`_layout`) and the pressure tables' ``key`` (:func:`_key`).
+
+    The pressures meet the shapes once a layout: the laminate, the stores' inertia, the density and the
+    condensation of massless coordinates (T) enter afterwards, so a sweep over any of them shares the
+    products with the panel tables, the cost of the lattice's loads."""
+    z_load, z_control, slope = _panel_shapes(*layout)
+    area = planform(*key[:3], key[4])["A"]
+    P = (z_load * area[:, None]).T @ pressure_tables(*key, k_bar)  # (k, ndof, panels), one stacked product (BLAS)
+    out = P @ slope, P @ z_control
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def _k_weights(spline, k):
@@ -269,11 +272,7 @@ def _basis_spline(nodes):
 
 def steady_matrix(model, flow):
     """A_s with generalized aerodynamic force q_n A_s q, q_n = ½ ρ V² cos²Λ, of the steady lattice (Eq. dlm-static)."""
-    wing = model.wing
-    z_load, _, slope = _shapes(model, flow, np.eye(model.ndof))
-    Q = pressure_tables(*_key(wing, flow), (0.0,))[0].real
-    area = planform(*_key(wing, flow)[:3], _panels(flow))["A"]
-    return -(z_load.T * area) @ Q @ slope / np.cos(wing.sweep_rad) ** 2
+    return -_coefficient_loads(model, flow, (0.0,))[0][0].real / np.cos(model.wing.sweep_rad) ** 2
 
 
 def _panels(flow):
@@ -293,16 +292,15 @@ def _key(wing, flow):
 LOAD_POINTS = 4
 
 
-def _shapes(model, flow, T):
-    """z on the load lines, z at the control points and ∂z/∂X there, (panels, n) each, on q = T a
-    (:func:`_panel_shapes` on the model's coefficients, reduced by T)."""
+def _layout(model, flow):
+    """What the panels' shapes depend on (:func:`_panel_shapes`' arguments): the fields' bases and kinematics, the
+    planform, the elastic axis and the mesh."""
     wing = model.wing
-    return tuple(shape @ T for shape in _panel_shapes(tuple(model.bases.items()), wing.section.transverse_shear,
-                                                      float(wing.semispan), float(wing.chord), float(wing.sweep_rad),
-                                                      float(wing.section.elastic_axis), _panels(flow)))
+    return (tuple(model.bases.items()), wing.section.transverse_shear, float(wing.semispan), float(wing.chord),
+            float(wing.sweep_rad), float(wing.section.elastic_axis), _panels(flow))
 
 
-@functools.lru_cache(maxsize=32)
+@functools.lru_cache(maxsize=64)
 def _panel_shapes(bases, transverse_shear, semispan, chord, sweep, elastic_axis, panels):
     """z on the load lines, z at the control points and ∂z/∂X there, (panels, ndof) each, on the coefficients of the
     fields' ``bases`` (Eqs. dlm-normalwash, dlm-gaf); read-only, shared by every wing of this layout and planform
