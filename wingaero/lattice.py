@@ -206,7 +206,7 @@ class DoubletLattice:
         k_bar = self.nodes * cos / wing.semichord
         Q = pressure_tables(*_key(wing, flow), tuple(k_bar))
         z_load, z_control, slope = _shapes(model, flow, T)
-        P = np.einsum("pi,p,kpq->kiq", z_load, planform(*_key(wing, flow)[:3], _panels(flow))["A"], Q)
+        P = (z_load.T * planform(*_key(wing, flow)[:3], _panels(flow))["A"]) @ Q  # a stacked matmul: BLAS, not einsum
         # Eq. (dlm-gaf): B(k_j) = rho b^2 / (2 cos^2 Lambda) Phi_l^T S Q(k_j) w_j, w / V = -(dz/dX + i k_bar z)
         scale = flow.density * wing.semichord**2 / (2 * cos**2)
         self._H = -scale * (P @ slope + 1j * k_bar[:, None, None] * (P @ z_control))
