@@ -159,15 +159,61 @@ def test_json_names_the_model_and_the_mesh():
 
 
 def test_refined_mesh_joins_the_error_estimate():
-    """With panel_tolerance 2e-2 the second mesh of PANEL_LEVELS agrees with the first; each number's estimate is then
-    at least the change between the two meshes."""
+    """Without flow.panels every mesh of PANEL_LEVELS is computed and the finest reported; each number's estimate is
+    then at least the change between the last two meshes over r^p - 1 (Eq. dlm-mesh-error, p = MESH_ORDER)."""
     data = _case_data(aerodynamics="doublet-lattice", panel_tolerance=2e-2)
     out = analyze(parse_case(data)).to_json()
-    assert out["panels"] == {"chordwise": PANEL_LEVELS[1][0], "spanwise": PANEL_LEVELS[1][1], "tolerance": 2e-2,
+    assert out["panels"] == {"chordwise": PANEL_LEVELS[-1][0], "spanwise": PANEL_LEVELS[-1][1], "tolerance": 2e-2,
                              "converged": True}
-    coarse = analyze(parse_case({**data, "flow": {**data["flow"], "panels": list(PANEL_LEVELS[0])}})).to_json()
-    change = abs(coarse["flutter_speed_m_s"] / out["flutter_speed_m_s"] - 1)
-    assert out["discretization_error"]["flutter_speed_m_s"] >= change > 0
+    middle = analyze(parse_case({**data, "flow": {**data["flow"], "panels": list(PANEL_LEVELS[1])}})).to_json()
+    change = abs(middle["flutter_speed_m_s"] / out["flutter_speed_m_s"] - 1)
+    ratio = PANEL_LEVELS[-1][0] / PANEL_LEVELS[-2][0]
+    assert out["discretization_error"]["flutter_speed_m_s"] >= change / (ratio ** lattice.MESH_ORDER - 1) > 0
+
+
+COUNTS = (4, 6, 8)
+
+
+@pytest.mark.parametrize("p", [1.0, 2.0, 3.0])
+def test_mesh_error_on_a_synthetic_sequence(p):
+    """f(h) = 1 + 0.1 h^p on meshes of 4, 6, 8 panels (h = 1 / panels; Eq. dlm-mesh-error with MESH_ORDER = 1): at
+    p = 1 both predictions are the true error of the finest mesh; faster, the first change's is the larger, the true
+    error times ((h1/h3)^p - (h2/h3)^p) / (h1/h3 - h2/h3), an over-estimate that grows with p."""
+    h = 1.0 / np.array(COUNTS)
+    f = 1 + 0.1 * h**p
+    true = abs(f[2] - 1) / f[2]
+    factor = ((h[0] / h[2]) ** p - (h[1] / h[2]) ** p) / (h[0] / h[2] - h[1] / h[2])
+    assert lattice.MESH_ORDER == 1.0
+    assert lattice.mesh_error(f, COUNTS) == pytest.approx(true * factor, rel=1e-10)
+
+
+@pytest.mark.parametrize("f", [(1.0, 1.02, 1.015), (1.0, 1.01, 1.02), (1.0, 1.0, 1.01)],
+                         ids=["oscillating", "growing", "first still"])
+def test_mesh_error_takes_the_larger_prediction(f):
+    """Without a consistent order (the changes change sign, grow, or the first is 0): the larger of the last change
+    over r - 1 = 8/6 - 1 and the first over h1/h3 - h2/h3 = 8/4 - 8/6."""
+    f = np.array(f)
+    expected = max(abs(f[2] - f[1]) / (8 / 6 - 1), abs(f[1] - f[0]) / (8 / 4 - 8 / 6)) / f[2]
+    assert lattice.mesh_error(f, COUNTS) == pytest.approx(expected, rel=1e-12)
+    assert lattice.mesh_error(np.stack([f, f]).T, COUNTS) == pytest.approx([expected] * 2, rel=1e-12)
+
+
+def test_mesh_error_covers_the_measured_error():
+    """On every number of the committed panel audit that all its meshes find: the estimate of the finest level
+    (PANEL_LEVELS) is at least its difference from the reference mesh plus the reference's own estimate (the same
+    formula on the three finest meshes: the reference is itself a mesh). Measured: 1.15 to 5.3 times that sum."""
+    from wingaero.datasets import ROOT, read
+    audit = read("panel_audit", ROOT / "data")
+    counts = audit.panels.sel(direction="chordwise").values
+    checked = 0
+    for name in ("flutter_speed", "flutter_angular_frequency", "divergence_speed"):
+        for v in audit[name].transpose(..., "mesh").values.reshape(-1, counts.size):
+            if np.isnan(v).any():
+                continue
+            true = abs(v[2] - v[3]) / abs(v[3]) + lattice.mesh_error(v[1:], counts[1:])
+            assert lattice.mesh_error(v[:3], counts[:3]) >= true, (name, v)
+            checked += 1
+    assert checked >= 10
 
 
 # --- the cache of the pressure tables ----------------------------------------------------------------------------

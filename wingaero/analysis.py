@@ -14,7 +14,7 @@ import numpy as np
 from .atmosphere import equivalent_airspeed
 from .convergence import certified_analysis, continued, matched_point, numbers, relative_change
 from .galerkin import element_breaks
-from .lattice import PANEL_LEVELS
+from .lattice import MESH_ORDER, PANEL_LEVELS, mesh_error
 from .modes import system_labels
 from .results import ERROR_KEYS, CertifiedAnalysis
 
@@ -45,8 +45,8 @@ class WingAnalysis:
     flow : wingaero.aerodynamics.Flow
         The flow the results are those of: the case's, with the doublet lattice's panel mesh.
     panels_converged : bool or None
-        Whether two successive panel meshes agreed within ``flow.panel_tolerance``; None when the
-        mesh was not refined (strip theory, or ``flow.panels`` given).
+        Whether the panel mesh's estimated error of every number is within ``flow.panel_tolerance``; None
+        when the mesh was not refined (strip theory, or ``flow.panels`` given: no mesh error estimated).
     """
 
     certified: CertifiedAnalysis
@@ -189,35 +189,48 @@ def _certified_wing(case, flow, wing, frequencies, disc):
 
 
 def _refined_panels(case, wing, frequencies, disc):
-    """The certified analysis on the first of :data:`~wingaero.lattice.PANEL_LEVELS` whose results agree with the
-    level before within ``flow.panel_tolerance`` (else the finest), its error estimates the sums of the Galerkin
-    and the panel estimates; with the flow of that mesh and whether it converged."""
-    levels = iter(PANEL_LEVELS)
-    flow = replace(case.flow, panels=next(levels))
-    coarse = _certified_wing(case, flow, wing, frequencies, disc)
-    for panels in levels:
-        flow = replace(case.flow, panels=panels)
-        fine = _certified_wing(case, flow, wing, frequencies, disc)
-        before, after = numbers(coarse), numbers(fine)
-        change = {k: relative_change(before[k], after[k]) for k in after}
-        converged = all(np.all(np.asarray(e) <= case.panel_tolerance) for e in change.values())
-        if converged:
-            break
-        coarse = fine
+    """The certified analysis on the finest of :data:`~wingaero.lattice.PANEL_LEVELS`, its error estimates the sums
+    of the Galerkin estimate and the panel mesh's (:func:`_mesh_errors`); with the flow of that mesh and whether the
+    mesh's estimates are within ``flow.panel_tolerance``."""
+    flows = [replace(case.flow, panels=panels) for panels in PANEL_LEVELS]
+    levels = [_certified_wing(case, flow, wing, frequencies, disc) for flow in flows]
+    fine, mesh = levels[-1], _mesh_errors([numbers(r) for r in levels])
+    converged = all(np.all(np.asarray(e) <= case.panel_tolerance) for e in mesh.values())
     if not converged:
-        worst = max(change, key=lambda k: float(np.max(change[k], initial=0.0)))
-        warnings.warn(f"flow.panel_tolerance: not reached at {flow.panels[0]} x {flow.panels[1]} panels (estimated "
-                      f"relative error {float(np.max(change[worst])):.1e} of {ERROR_KEYS[worst]}, asked "
+        worst = max(mesh, key=lambda k: float(np.max(mesh[k], initial=0.0)))
+        warnings.warn(f"flow.panel_tolerance: not reached at {flows[-1].panels[0]} x {flows[-1].panels[1]} panels "
+                      f"(estimated relative error {float(np.max(mesh[worst])):.1e} of {ERROR_KEYS[worst]}, asked "
                       f"{case.panel_tolerance:.0e})", RuntimeWarning, stacklevel=3)
-    error = {name: e + change[name] for name, e in fine.error.present()}
-    return replace(fine, error=replace(fine.error, **error)), flow, converged
+    error = {name: e + mesh[name] for name, e in fine.error.present()}
+    return replace(fine, error=replace(fine.error, **error)), flows[-1], converged
+
+
+def _mesh_errors(levels):
+    """Error-estimate field -> the panel mesh's estimated relative error of the finest level's value, from the
+    values of every level (:func:`numbers`, coarsest first).
+
+    A number the three meshes all find gets :func:`~wingaero.lattice.mesh_error`. Otherwise (a branch label, or a
+    number the coarsest mesh lacks) the last two meshes' :func:`~wingaero.convergence.relative_change` over
+    r^p − 1 as in :func:`~wingaero.lattice.mesh_error`: 0 when both agree that it does not exist, or on the branch,
+    infinite when they disagree.
+    """
+    counts = [chordwise for chordwise, _ in PANEL_LEVELS]
+    out = {}
+    for key, value in levels[-1].items():
+        values = [level[key] for level in levels]
+        measured = all(v is not None and not isinstance(v, (int, np.integer)) for v in values)
+        if measured and len({np.shape(v) for v in values}) == 1:
+            out[key] = mesh_error(values, counts)
+        else:
+            out[key] = relative_change(values[-2], values[-1]) / ((counts[-1] / counts[-2]) ** MESH_ORDER - 1)
+    return out
 
 
 def analyze_wing(case, wing, frequencies=8, start=None):
     """The :class:`WingAnalysis` of one wing of ``case``, certified to the case's ``solution.tolerance``; ``start``: a
     neighbouring wing's :class:`WingAnalysis`, whose discretization the refinement starts from
     (:func:`wingaero.convergence.continued`; not with fixed ``solution.terms``). With the doublet lattice and no
-    ``flow.panels``, the panel mesh is refined too (:func:`_refined_panels`)."""
+    ``flow.panels``, every mesh of :data:`~wingaero.lattice.PANEL_LEVELS` is computed (:func:`_refined_panels`)."""
     disc = case.discretization if case.fixed_terms or start is None else continued(case.discretization, start.certified)
     flow, panels_converged = case.flow, None
     if flow.aerodynamics == "doublet-lattice" and not case.fixed_panels:

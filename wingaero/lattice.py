@@ -21,8 +21,13 @@ from scipy.interpolate import CubicSpline
 
 from .section import IDX
 
-#: the meshes ``analyze`` refines through (chordwise, spanwise), until two successive ones agree
+#: the meshes ``analyze`` computes (chordwise, spanwise), each the first times 1, 1.5 and 2 in both directions: the
+#: finest one's numbers are reported, with the three meshes' error estimate :func:`mesh_error`
 PANEL_LEVELS = ((4, 12), (6, 18), (8, 24))
+#: the lowest order of convergence in the panels :func:`mesh_error` assumes (Eq. dlm-mesh-error): below every order
+#: observed on the paper wing and Goland's wing unswept (1.5 to 2.7, falling as the meshes refine; book, "How far is
+#: strip theory?"), as a guard, for the error falls no slower than that
+MESH_ORDER = 1.0
 #: chordwise and spanwise panels of the half wing when the flow does not fix them: the finest level
 DEFAULT_PANELS = PANEL_LEVELS[-1]
 #: the reduced frequencies k = omega b / (V cos Lambda) the table covers, and its number of points (Eq. dlm-table)
@@ -168,6 +173,32 @@ def lift_slope(aspect_ratio, panels, mach=0.0):
     grid = planform(0.5 * aspect_ratio, 1.0, 0.0, tuple(panels))
     Q = pressure_tables(0.5 * aspect_ratio, 1.0, 0.0, mach, tuple(panels), (0.0,))[0]
     return float((Q @ np.ones(grid["n"])).real @ grid["A"] / grid["A"].sum())
+
+
+def mesh_error(values, counts, order=MESH_ORDER):
+    """The estimated relative error of a number on the finest of three meshes, from its values on all three
+    (Eq. dlm-mesh-error): the larger of the errors that convergence at ``order`` predicts from the last change
+    and from the first.
+
+    Parameters
+    ----------
+    values : array_like
+        (3, ...): the number on the three meshes, coarsest first (finite).
+    counts : sequence of three numbers
+        Panels of each mesh along one direction; each mesh refines both directions by the same ratio.
+    order : float
+        The order p assumed, the lowest the error is taken to fall at [-].
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The relative error of the finest mesh's value [-], shaped like one mesh's values.
+    """
+    coarse, middle, fine = np.asarray(values, float)
+    ratio = (counts[2] / np.asarray(counts[:2], float)) ** order  # (h_i / h_3)^p
+    scale = np.maximum(np.abs(fine), 1e-300)
+    out = np.maximum(np.abs(fine - middle) / (ratio[1] - 1), np.abs(middle - coarse) / (ratio[0] - ratio[1])) / scale
+    return out if out.ndim else float(out)
 
 
 def table_frequencies(points=K_POINTS, k_max=K_MAX):

@@ -10,7 +10,7 @@ wing, the tip weights and the interior stores against the exact solutions, ``hol
 graphite-epoxy plates against wind-tunnel measurements, ``numerical``
 the convergence and conditioning checks, ``certificate`` the error estimate on one discretization against the truth, ``tailoring``
 the robust laminates across store configurations and ``calibration`` the search for the wing the paper computed (beyond the paper), ``thickness`` how thick
-that wing must be for the shear effect to show, ``lattice`` how far strip theory is from the doublet lattice. :data:`STUDIES` is the one registry of them.
+that wing must be for the shear effect to show, ``lattice`` how far strip theory is from the doublet lattice, and the audit of its panel-mesh error. :data:`STUDIES` is the one registry of them.
 """
 from . import calibration, certificate, figures, hollowell, lattice, numerical, tailoring, thickness, validation
 from .validation import TIP_GYRATION, goland_wing
@@ -39,4 +39,5 @@ STUDIES = {
     "calibration": calibration.calibration,
     "shear_thickness": thickness.shear_thickness,
     "doublet_lattice": lattice.doublet_lattice,
+    "panel_audit": lattice.panel_audit,
 }
