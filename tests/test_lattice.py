@@ -154,7 +154,8 @@ def test_json_names_the_model_and_the_mesh():
     assert strip["aerodynamics"] == "strip" and strip["panels"] is None
     fixed = analyze(parse_case(_case_data(aerodynamics="doublet-lattice", panels=[4, 8]))).to_json()
     assert fixed["aerodynamics"] == "doublet-lattice"
-    assert fixed["panels"] == {"chordwise": 4, "spanwise": 8, "tolerance": None, "converged": None}
+    assert fixed["panels"] == {"chordwise": 4, "spanwise": 8, "tolerance": None, "converged": None,
+                               "mesh_error_included": False}
     assert fixed["flutter_speed_m_s"] > strip["flutter_speed_m_s"]  # the finite span unloads the tip
 
 
@@ -164,7 +165,7 @@ def test_refined_mesh_joins_the_error_estimate():
     data = _case_data(aerodynamics="doublet-lattice", panel_tolerance=2e-2)
     out = analyze(parse_case(data)).to_json()
     assert out["panels"] == {"chordwise": PANEL_LEVELS[-1][0], "spanwise": PANEL_LEVELS[-1][1], "tolerance": 2e-2,
-                             "converged": True}
+                             "converged": True, "mesh_error_included": True}
     middle = analyze(parse_case({**data, "flow": {**data["flow"], "panels": list(PANEL_LEVELS[1])}})).to_json()
     change = abs(middle["flutter_speed_m_s"] / out["flutter_speed_m_s"] - 1)
     ratio = PANEL_LEVELS[-1][0] / PANEL_LEVELS[-2][0]

@@ -131,11 +131,13 @@ def _lattice_wing(**flow):
 
 @pytest.mark.parametrize("flow,attrs", [({}, {"aerodynamics": "strip"}),
                                         ({"aerodynamics": "doublet-lattice", "panels": [4, 8]},
-                                         {"aerodynamics": "doublet-lattice", "panel_meshes": "4 x 8"})])
+                                         {"aerodynamics": "doublet-lattice", "panel_meshes": "4 x 8",
+                                          "panel_mesh_error": "not included in discretization_error (a fixed mesh)"})])
 def test_a_sweep_names_its_aerodynamic_model_and_mesh(flow, attrs):
     data = _lattice_wing(**flow)
     ds = sweep(data, [parse_vary("section.plies.0.angle=0,30", data)], Engine(1))
-    said = {k: ds.attrs[k] for k in ("aerodynamics", "panel_meshes", "panel_tolerance", "panels_converged")
+    said = {k: ds.attrs[k] for k in ("aerodynamics", "panel_meshes", "panel_tolerance", "panels_converged",
+                                     "panel_mesh_error")
             if k in ds.attrs}
     assert said == attrs  # a fixed mesh has no tolerance
 
@@ -148,6 +150,6 @@ def test_refined_meshes_are_named_with_their_tolerance():
                 "panels": {"chordwise": mesh[0], "spanwise": mesh[1], "tolerance": 2e-2, "converged": converged}}
     assert aerodynamics_attributes([point((8, 24), True), point((6, 18), True)]) == {
         "aerodynamics": "doublet-lattice", "panel_meshes": "6 x 18, 8 x 24", "panel_tolerance": 2e-2,
-        "panels_converged": 1}
+        "panels_converged": 1, "panel_mesh_error": "included in discretization_error"}
     assert aerodynamics_attributes([point((8, 24), False), point((6, 18), True)])["panels_converged"] == 0
     assert aerodynamics_attributes([{"aerodynamics": "strip", "panels": None}]) == {"aerodynamics": "strip"}

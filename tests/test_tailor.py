@@ -176,4 +176,5 @@ def test_the_map_names_its_aerodynamic_model_and_its_fixed_mesh():
     assert design_map(data, [parse_vary("section.plies.0.angle=0,30", data)], Engine(1)).attrs == {"aerodynamics": "strip"}
     data["flow"]["aerodynamics"] = "doublet-lattice"
     ds = design_map(data, [parse_vary("section.plies.0.angle=30", data)], Engine(1))
-    assert ds.attrs == {"aerodynamics": "doublet-lattice", "panel_meshes": "{} x {}".format(*DEFAULT_PANELS)}
+    assert ds.attrs == {"aerodynamics": "doublet-lattice", "panel_meshes": "{} x {}".format(*DEFAULT_PANELS),
+                        "panel_mesh_error": "not included in discretization_error (a fixed mesh)"}

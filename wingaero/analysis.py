@@ -108,7 +108,8 @@ class WingAnalysis:
             "aerodynamics": self.flow.aerodynamics,
             "panels": None if self.flow.aerodynamics == "strip" else {
                 "chordwise": self.flow.panels[0], "spanwise": self.flow.panels[1],
-                "tolerance": None if case.fixed_panels else case.panel_tolerance, "converged": self.panels_converged},
+                "tolerance": None if case.fixed_panels else case.panel_tolerance, "converged": self.panels_converged,
+                "mesh_error_included": not case.fixed_panels},
             "discretization_error": r.error.to_json(),
             "discretization": {"elements": disc.elements, "basis": disc.basis, "terms": disc.terms,
                                "element_breaks": [float(x) for x in self.breaks],

@@ -44,6 +44,12 @@ def _wing_summary(res):
     lines.append(f"discretization: {d['terms']} terms per field on {len(d['element_breaks']) - 1} element(s), "
                  f"{d['unknowns']} unknowns; largest estimated relative error {worst}"
                  + ("" if d["converged"] else f" (tolerance {d['tolerance']:.0e} NOT reached)"))
+    panels = res["panels"]
+    if panels is not None:
+        lines.append(f"doublet lattice: {panels['chordwise']} x {panels['spanwise']} panels; " + (
+            "the panel mesh's estimated error is included" + ("" if panels["converged"] else
+                                                             f" (tolerance {panels['tolerance']:.0e} NOT reached)")
+            if panels["mesh_error_included"] else "fixed by flow.panels, its error NOT included"))
     return lines
 
 

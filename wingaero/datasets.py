@@ -116,7 +116,9 @@ def aerodynamics_attributes(points):
     dict
         ``aerodynamics``: the model (the models, joined by ", ", if the points differ); with the doublet lattice
         also ``panel_meshes``, the meshes used ("8 x 24": chordwise x spanwise, joined by ", "), and where the
-        meshes were refined ``panel_tolerance`` and ``panels_converged`` (1: every refined mesh met it, else 0).
+        meshes were refined ``panel_tolerance`` and ``panels_converged`` (1: every refined mesh met it, else 0), and
+        ``panel_mesh_error``, whether ``discretization_error`` holds the panel mesh's estimated error (only where the
+        mesh was refined, not fixed).
     """
     points = list(points)
     out = {"aerodynamics": ", ".join(sorted({p["aerodynamics"] for p in points}))}
@@ -125,6 +127,9 @@ def aerodynamics_attributes(points):
         out["panel_meshes"] = ", ".join(f"{a} x {b}" for a, b in sorted({(p["chordwise"], p["spanwise"])
                                                                            for p in lattice}))
         refined = [p for p in lattice if p["tolerance"] is not None]
+        out["panel_mesh_error"] = ("included in discretization_error" if len(refined) == len(lattice) else
+                                   "not included in discretization_error (a fixed mesh)" if not refined else
+                                   "included in discretization_error where the mesh was refined, not where it was fixed")
         if refined:
             out["panel_tolerance"] = max(p["tolerance"] for p in refined)
             out["panels_converged"] = int(all(p["converged"] for p in refined))

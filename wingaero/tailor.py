@@ -202,12 +202,13 @@ def _design_block(args):
 def _aerodynamics(flow):
     """A design's aerodynamic model and panel mesh, as :meth:`wingaero.analysis.WingAnalysis.to_json` gives them: the
     map's designs are certified on the flow's mesh (:data:`wingaero.lattice.DEFAULT_PANELS` when it fixes none),
-    not refined."""
+    not refined: their errors hold the Galerkin estimate alone, not the panel mesh's."""
     if flow.aerodynamics == "strip":
         return {"aerodynamics": "strip", "panels": None}
     chordwise, spanwise = flow.panels or DEFAULT_PANELS
     return {"aerodynamics": flow.aerodynamics,
-            "panels": {"chordwise": chordwise, "spanwise": spanwise, "tolerance": None, "converged": None}}
+            "panels": {"chordwise": chordwise, "spanwise": spanwise, "tolerance": None, "converged": None,
+                       "mesh_error_included": False}}
 
 
 def design_map(data, varies, engine=None, continuation=True):
