@@ -199,6 +199,20 @@ def test_mesh_error_takes_the_larger_prediction(f):
     assert lattice.mesh_error(np.stack([f, f]).T, COUNTS) == pytest.approx([expected] * 2, rel=1e-12)
 
 
+def test_a_coarsest_mesh_on_another_branch_is_left_out():
+    """Flutter on another branch on the coarsest mesh is another point: its numbers take the last change over r - 1
+    alone, as does a number it lacks; the branch label's error is 0 where the two finer meshes agree."""
+    from wingaero.analysis import _mesh_errors
+    levels = [{"flutter_speed": v, "flutter_mode": m, "divergence_speed": d}
+              for v, m, d in ((214.0, 3, None), (229.0, 2, 300.0), (229.1, 2, 301.0))]
+    out = _mesh_errors(levels)
+    assert out["flutter_speed"] == pytest.approx(0.1 / 229.1 / (8 / 6 - 1), rel=1e-12)
+    assert out["divergence_speed"] == pytest.approx(1.0 / 301.0 / (8 / 6 - 1), rel=1e-12)
+    assert out["flutter_mode"] == 0.0
+    levels[0]["flutter_mode"] = 2  # the same branch: the first change's prediction, 1.5 * 15 / 229.1, is the larger
+    assert _mesh_errors(levels)["flutter_speed"] == pytest.approx(15.0 / 229.1 / (8 / 4 - 8 / 6), rel=1e-12)
+
+
 def test_mesh_error_covers_the_measured_error():
     """On every number of the committed panel audit that all its meshes find: the estimate of the finest level
     (PANEL_LEVELS) is at least its difference from the reference mesh plus the reference's own estimate (the same

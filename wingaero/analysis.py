@@ -16,7 +16,7 @@ from .convergence import certified_analysis, continued, matched_point, numbers, 
 from .galerkin import element_breaks
 from .lattice import MESH_ORDER, PANEL_LEVELS, mesh_error
 from .modes import system_labels
-from .results import ERROR_KEYS, CertifiedAnalysis
+from .results import ERROR_KEYS, FLUTTER_ERRORS, CertifiedAnalysis
 
 
 def _float(x):
@@ -210,16 +210,18 @@ def _mesh_errors(levels):
     """Error-estimate field -> the panel mesh's estimated relative error of the finest level's value, from the
     values of every level (:func:`numbers`, coarsest first).
 
-    A number the three meshes all find gets :func:`~wingaero.lattice.mesh_error`. Otherwise (a branch label, or a
-    number the coarsest mesh lacks) the last two meshes' :func:`~wingaero.convergence.relative_change` over
-    r^p − 1 as in :func:`~wingaero.lattice.mesh_error`: 0 when both agree that it does not exist, or on the branch,
-    infinite when they disagree.
+    A number the three meshes all find gets :func:`~wingaero.lattice.mesh_error`. Otherwise (a branch label, a
+    number the coarsest mesh lacks, or a flutter number it finds on another branch: another point, not a coarser
+    value of this one) the last two meshes' :func:`~wingaero.convergence.relative_change` over r^p − 1 as in
+    :func:`~wingaero.lattice.mesh_error`: 0 when both agree that it does not exist, or on the branch, infinite when
+    they disagree.
     """
     counts = [chordwise for chordwise, _ in PANEL_LEVELS]
     out = {}
     for key, value in levels[-1].items():
         values = [level[key] for level in levels]
-        measured = all(v is not None and not isinstance(v, (int, np.integer)) for v in values)
+        branch = key not in FLUTTER_ERRORS or levels[0].get("flutter_mode") == levels[-1].get("flutter_mode")
+        measured = branch and all(v is not None and not isinstance(v, (int, np.integer)) for v in values)
         if measured and len({np.shape(v) for v in values}) == 1:
             out[key] = mesh_error(values, counts)
         else:
