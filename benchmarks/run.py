@@ -50,8 +50,8 @@ def solves(rounds=3):
         if sizes:
             time_in = sum(spent[name, n] for n in sizes) / points
             print(f"  {name}: {sum(calls[name, n] for n in sizes) / points:.1f} a point, {1e3 * time_in:.2f} ms = "
-                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f}"
-                                                            for n in sizes) + ")")
+                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f} in "
+                                                            f"{1e3 * spent[name, n] / points:.2f} ms" for n in sizes) + ")")
     inside = sum(spent.values()) / points
     print(f"  inside LAPACK: {1e3 * inside:.2f} ms = {inside / eig:.0f} eigen-solves a point, "
           f"{100 * inside / whole:.0f} % of the point")
@@ -260,8 +260,8 @@ def solves(rounds=3):
         if sizes:
             time_in = sum(spent[name, n] for n in sizes) / points
             print(f"  {name}: {sum(calls[name, n] for n in sizes) / points:.1f} a point, {1e3 * time_in:.2f} ms = "
-                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f}"
-                                                            for n in sizes) + ")")
+                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f} in "
+                                                            f"{1e3 * spent[name, n] / points:.2f} ms" for n in sizes) + ")")
     inside = sum(spent.values()) / points
     print(f"  inside LAPACK: {1e3 * inside:.2f} ms = {inside / eig:.0f} eigen-solves a point, "
           f"{100 * inside / whole:.0f} % of the point")
