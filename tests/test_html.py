@@ -1,11 +1,14 @@
-"""Build the book (`jupyter-book build . -W --keep-going`) and open it in headless Chromium.
+"""Build the book (`jupyter-book build . -W --keep-going`), check the datasets its chapters wrote, and open it in
+headless Chromium.
 
-Checks that equations were typeset by the bundled MathJax (no CDN), that every figure
-loaded in the browser, and that every internal link and anchor resolves. The book is built in
-the fast mode (WINGAERO_FAST=1: coarser grids, the same pages, equations, figures and links;
-the datasets the full build reads as committed are read as committed), at full resolution
-when WINGAERO_FULL_BOOK=1 (the full build is `make book`'s); its datasets go to a temporary
-folder, never over the committed data/.
+The build executes every chapter with nbclient (myst-nb's executor), each in a fresh kernel (a failing cell
+fails it), in the fast mode (WINGAERO_FAST=1: coarser grids, the same pages, equations, figures and links; the
+datasets the full build reads as committed are read as committed), at full resolution when WINGAERO_FULL_BOOK=1
+(the full build is `make book`'s); its datasets go to a temporary folder, never over the committed data/. Every
+dataset the chapters wrote, and the fast grids of those read as committed, are compared with the committed
+full-resolution files at the coordinates both share, by the regression gate of wingaero.datasets (GATE,
+gated_change: the rule by which a build keeps or rewrites a file). In the browser: equations typeset by the bundled
+MathJax (no CDN), every figure loaded, every internal link and anchor resolved.
 """
 from html.parser import HTMLParser
 import os
@@ -17,9 +20,12 @@ import sys
 import time
 from urllib.parse import unquote, urlparse
 
+import numpy as np
 import pytest
 
-from wingaero.reproduce import READ_AS_COMMITTED
+from wingaero import datasets
+from wingaero.reproduce import READ_AS_COMMITTED, generate
+from wingaero.studies import STUDIES
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -32,7 +38,7 @@ def html(tmp_path_factory):
     out = tmp_path_factory.mktemp("book")
     full = os.environ.get("WINGAERO_FULL_BOOK", "0") == "1"
     env = {**os.environ, "WINGAERO_DATA": str(out / "data"), "WINGAERO_FAST": "0" if full else "1"}
-    if not full:  # read, as the full build does, the datasets it reads as committed (tests/test_book computes their fast grids)
+    if not full:  # read, as the full build does, the datasets it reads as committed (written_data computes their fast grids)
         (out / "data").mkdir()
         for name in READ_AS_COMMITTED:
             shutil.copy2(ROOT / "data" / f"{name}.nc", out / "data")
@@ -57,6 +63,43 @@ class Links(HTMLParser):
             self.links.append(a["href"])
         if tag == "img" and a.get("src"):
             self.images.append(a["src"])
+
+
+REQUIRED_ATTRS = ("Conventions", "title", "source", "history", "references", "parameters")
+
+
+@pytest.fixture(scope="session")
+def written_data(html, tmp_path_factory):
+    """Where each dataset the chapters compute lies: the build's data folder, and for those the build reads as
+    committed a folder of their fast grids, computed here."""
+    fast = tmp_path_factory.mktemp("read-as-committed")
+    for name in READ_AS_COMMITTED:
+        generate(name, fast=True, directory=fast)
+    return {name: fast if name in READ_AS_COMMITTED else html.parents[1] / "data" for name in STUDIES}
+
+
+@pytest.mark.parametrize("name", list(STUDIES))
+def test_fast_dataset_matches_committed(written_data, name):
+    new = datasets.read(name, written_data[name])
+    committed = datasets.read(name, ROOT / "data")
+    worst = datasets.gated_change(new, committed)  # the gate that decides whether the build rewrites a file
+    assert worst, f"{name}: no variables in common"
+    bad = {k: v for k, v in worst.items() if not v <= datasets.GATE}
+    assert not bad, f"{name}: fast run differs from data/{name}.nc: {bad}"
+
+
+@pytest.mark.parametrize("name", list(STUDIES))
+def test_dataset_metadata_complete(written_data, name):
+    ds = datasets.read(name, written_data[name])
+    for attr in REQUIRED_ATTRS:
+        assert ds.attrs.get(attr), f"{name}: global attribute {attr} missing"
+    assert ds.attrs["Conventions"] == "CF-1.11"
+    for var_name, var in {**ds.data_vars, **ds.coords}.items():
+        assert var.attrs.get("units") is not None and var.attrs.get("long_name"), f"{name}.{var_name}"
+        if np.issubdtype(var.dtype, np.floating):
+            has_nan = bool(np.isnan(var.values).any())
+            # a NaN must be explained: a flag variable or a comment says what it means
+            assert not has_nan or "NaN" in var.attrs.get("comment", ""), f"{name}.{var_name} has unexplained NaN"
 
 
 def parse(path):
