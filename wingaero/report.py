@@ -45,9 +45,10 @@ def quotient_error(quotient, *errors):
 def pick_with_error(values, errors, pick):
     """The smallest, median or largest of some results, with its estimated error.
 
-    NaN results (none below the search limit) are left out. The smallest's and the largest's error is their
-    own; the median's is the larger of its one or two central points' (the median of an even count is the
-    mean of two).
+    NaN results (none below the search limit) are left out. The smallest, the median and the largest rise with
+    every one of the results, so with each result anywhere within its error the pick lies between ``pick`` of the
+    results less their errors and ``pick`` of the results plus them (another point within its error can become the
+    smallest or the median); the error given is the larger distance of those bounds from the pick.
 
     Parameters
     ----------
@@ -67,9 +68,7 @@ def pick_with_error(values, errors, pick):
     finite = np.isfinite(values)
     values, errors = values[finite], errors[finite]
     value = pick(values)
-    central = (np.argsort(values)[[(values.size - 1) // 2, values.size // 2]] if pick is np.median
-               else [np.argmin(abs(values - value))])
-    return float(value), float(np.max(errors[central]))
+    return float(value), float(max(value - pick(values - errors), pick(values + errors) - value))
 
 
 def critical_branch_table(ds):
