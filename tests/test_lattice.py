@@ -106,6 +106,30 @@ def test_loads_reduce_like_the_coordinates(paper_model):
     assert np.array_equal(DoubletLattice(model, flow).term_matrices, full.term_matrices)
 
 
+def test_cached_loads_are_those_of_the_wing_asked():
+    """The loads shared by a layout are keyed by everything they depend on: each wing below differs from the first
+    in one thing, and its loads computed after the others (the caches warm) equal those computed afresh."""
+    from conftest import GOLAND, plate
+    from wingaero.section import BeamSection
+    from wingaero.wing import Store, Wing
+    goland = Wing(6.096, 1.8288, BeamSection(**GOLAND))
+    flow = Flow(aerodynamics="doublet-lattice", panels=(3, 8))
+    wings = [goland, goland.with_(section=BeamSection(**{**GOLAND, "elastic_axis": 0.4})), goland.with_(chord=2.0),
+             goland.with_(semispan=5.0), goland.with_(sweep=20.0),
+             goland.with_(stores=(Store(0.5, 10.0, 0.0, 0.3),)), plate(), plate(shear=False)]
+    cases = [(w, f, d) for w in wings for f in (flow, replace(flow, panels=(4, 8)))
+             for d in (Discretization(6), Discretization(6, elements="single"))]
+    warm = [DoubletLattice(GalerkinModel(w, d), f).term_matrices for w, f, d in cases]
+    for (w, f, d), H in zip(cases, warm):
+        lattice._layout_loads.cache_clear()
+        lattice._panel_shapes.cache_clear()
+        assert np.array_equal(DoubletLattice(GalerkinModel(w, d), f).term_matrices, H), (w, f.panels, d)
+    # each variant is seen: every wing's loads differ on the element layout (the single polynomial has no break at
+    # the store, which adds no load, so there the store's wing shares the first one's loads, rightly)
+    elementwise = [H.tobytes() for (_, _, d), H in zip(cases, warm) if d.elements != "single"]
+    assert len(set(elementwise)) == len(elementwise)
+
+
 def test_strip_theory_is_the_default(paper_model):
     model, flow = paper_model
     assert Flow().aerodynamics == "strip" and isinstance(operator(model, replace(flow, aerodynamics="strip")), StripTheory)
@@ -222,6 +246,9 @@ def test_a_coarsest_mesh_on_another_branch_is_left_out():
     assert out["flutter_mode"] == 0.0
     levels[0]["flutter_mode"] = 2  # the same branch: the first change's prediction, 1.5 * 15 / 229.1, is the larger
     assert _mesh_errors(levels)["flutter_speed"] == pytest.approx(15.0 / 229.1 / (8 / 4 - 8 / 6), rel=1e-12)
+    levels[1]["flutter_mode"] = 3  # the two finer meshes on different branches: no estimate of any flutter number
+    out = _mesh_errors(levels)
+    assert all(out[k] == np.inf for k in ("flutter_speed", "flutter_mode")) and np.isfinite(out["divergence_speed"])
 
 
 def test_mesh_error_covers_the_measured_error():

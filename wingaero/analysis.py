@@ -214,7 +214,8 @@ def _mesh_errors(levels):
     number the coarsest mesh lacks, or a flutter number it finds on another branch: another point, not a coarser
     value of this one) the last two meshes' :func:`~wingaero.convergence.relative_change` over r^p − 1 as in
     :func:`~wingaero.lattice.mesh_error`: 0 when both agree that it does not exist, or on the branch, infinite when
-    they disagree.
+    they disagree. A flutter number the two finer meshes find on different branches has no estimate (infinite):
+    their change is the distance between two points, not an error of either.
     """
     counts = [chordwise for chordwise, _ in PANEL_LEVELS]
     out = {}
@@ -222,7 +223,9 @@ def _mesh_errors(levels):
         values = [level[key] for level in levels]
         branch = key not in FLUTTER_ERRORS or levels[0].get("flutter_mode") == levels[-1].get("flutter_mode")
         measured = branch and all(v is not None and not isinstance(v, (int, np.integer)) for v in values)
-        if measured and len({np.shape(v) for v in values}) == 1:
+        if key in FLUTTER_ERRORS and levels[-2].get("flutter_mode") != levels[-1].get("flutter_mode"):
+            out[key] = np.inf
+        elif measured and len({np.shape(v) for v in values}) == 1:
             out[key] = mesh_error(values, counts)
         else:
             out[key] = relative_change(values[-2], values[-1]) / ((counts[-1] / counts[-2]) ** MESH_ORDER - 1)

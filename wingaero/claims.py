@@ -240,11 +240,13 @@ def _stores_divergence(d):
     from .convergence import certified_analysis
     from .paper import load_paper_case
     case = load_paper_case()
-    q = [certified_analysis(case.wing(20.0, -30.0, c), case.flow, case.max_speed, ("divergence",),
-                            tolerance=STORES_DIVERGENCE_TOLERANCE, warn=False).divergence.dynamic_pressure
-         for c in ("clean", "wing and tip stores")]
-    change = abs(q[1] / q[0] - 1)
-    return f"phi = 20, Lambda = -30 deg: relative change {change:.1e}", "by construction" if change < 1e-8 else "not"
+    r = [certified_analysis(case.wing(20.0, -30.0, c), case.flow, case.max_speed, ("divergence",),
+                            tolerance=STORES_DIVERGENCE_TOLERANCE, warn=False) for c in ("clean", "wing and tip stores")]
+    change = abs(r[1].divergence.dynamic_pressure / r[0].divergence.dynamic_pressure - 1)
+    errors = [x.error.divergence_dynamic_pressure for x in r]
+    # the converged pressures differ by at most the change plus both errors
+    return (f"phi = 20, Lambda = -30 deg: relative change {change:.1e} (estimated errors {errors[0]:.1e}, "
+            f"{errors[1]:.1e})", "by construction" if change + sum(errors) < 1e-8 else "not")
 
 
 def _warping(d):
@@ -468,9 +470,9 @@ CLAIMS = (
           lambda d: _visible(d, "divergence_speed_excess")),
     Claim("stores_do_not_change_divergence", "External stores do not change the divergence speed", "Conclusions",
           "the model's stiffness and steady aerodynamic matrices contain no store term; confirmed when the certified "
-          "divergence pressures of the clean and the loaded wing (phi = 20, Lambda = -30 deg) agree to 1e-8 (each "
-          "certified to 1e-9: the stores' element breaks make the two discretizations differ, and the case's "
-          "tolerance cannot decide 1e-8)",
+          "divergence pressures of the clean and the loaded wing (phi = 20, Lambda = -30 deg) agree to 1e-8 with "
+          "their estimated errors added (each certified to 1e-9: the stores' element breaks make the two "
+          "discretizations differ, and the case's tolerance cannot decide 1e-8)",
           _stores_divergence),
     Claim("warping_restraint_raises_frequencies", "Warping restraint raises the eigenfrequencies", "3",
           "restraint is an added root constraint, so by Rayleigh's principle no frequency can fall; confirmed when "

@@ -75,6 +75,9 @@ def _nesting(coarse, fine):
     sizes = [[b.size for _, b in bases] for bases in (coarse, fine)]
     rows, cols = (np.concatenate([[0], np.cumsum(n)]) for n in sizes[::-1])
     E = np.zeros((rows[-1], cols[-1]))
+    if [field for field, _ in coarse] != [field for field, _ in fine]:
+        raise ValueError("solution.terms: the two discretizations are of wings with other fields "
+                         f"({[f for f, _ in coarse]} against {[f for f, _ in fine]})")
     for i, ((field, bc), (_, bf)) in enumerate(zip(coarse, fine)):
         pc, pf = bc.degree + 1, bf.degree + 1
         Zc = np.zeros((bf.elements * pf, bc.size))

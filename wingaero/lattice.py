@@ -25,9 +25,9 @@ from .section import IDX
 #: the meshes ``analyze`` computes (chordwise, spanwise), each the first times 1, 1.5 and 2 in both directions: the
 #: finest one's numbers are reported, with the three meshes' error estimate :func:`mesh_error`
 PANEL_LEVELS = ((4, 12), (6, 18), (8, 24))
-#: the lowest order of convergence in the panels :func:`mesh_error` assumes (Eq. dlm-mesh-error): below every order
-#: observed on the paper wing and Goland's wing unswept (1.5 to 2.7, falling as the meshes refine; book, "How far is
-#: strip theory?"), as a guard, for the error falls no slower than that
+#: the lowest order of convergence in the panels :func:`mesh_error` assumes (Eq. dlm-mesh-error): a guard below the
+#: orders the unswept paper wing and Goland's wing show (book, "How far is strip theory?"); the swept wing shows no
+#: consistent order, and there the larger of the two changes' predictions is the scale of their scatter
 MESH_ORDER = 1.0
 #: chordwise and spanwise panels of the half wing when the flow does not fix them: the finest level
 DEFAULT_PANELS = PANEL_LEVELS[-1]
@@ -234,8 +234,8 @@ class DoubletLattice:
         wing = model.wing
         cos = np.cos(wing.sweep_rad)
         k_bar = self.nodes * cos / wing.semichord
-        slope, z = _coefficient_loads(model, flow, k_bar)
-        T = np.eye(model.ndof) if T is None else T
+        moving, slope, z = _coefficient_loads(model, flow, k_bar)
+        T = (np.eye(model.ndof) if T is None else T)[moving]
         self.size = T.shape[1]
         # Eq. (dlm-gaf): B(k_j) = rho b^2 / (2 cos^2 Lambda) Phi_l^T S Q(k_j) w_j, w / V = -(dz/dX + i k_bar z)
         scale = flow.density * wing.semichord**2 / (2 * cos**2)
@@ -265,13 +265,15 @@ class DoubletLattice:
 
 
 def _coefficient_loads(model, flow, k_bar):
-    """Phi_l^T S Q(k_bar_j) dz/dX and Phi_l^T S Q(k_bar_j) z on the model's own coefficients (k, ndof, ndof) each,
-    read-only (Eq. dlm-gaf without its scale): :func:`_layout_loads` of the model's layout and planform."""
+    """Phi_l^T S Q(k_bar_j) dz/dX and Phi_l^T S Q(k_bar_j) z on the model's own coefficients, read-only (Eq.
+    dlm-gaf without its scale): the coefficients that move the lifting surface (an index array) and the two tables
+    on those alone, (k, n, n) each; the other coefficients (shear rotations, warping) load no panel and feel none.
+    :func:`_layout_loads` of the model's layout and planform."""
     wing = model.wing
     return _layout_loads(_layout(model, flow), _key(wing, flow), tuple(float(k) for k in k_bar))
 
 
-@functools.lru_cache(maxsize=128)  # a sweep point of four store configurations holds ~60 (each up to ~3 MB)
+@functools.lru_cache(maxsize=128)  # a sweep point of four store configurations holds ~60 entries of ~0.5-5 MB
 def _layout_loads(layout, key, k_bar):
     """:func:`_coefficient_loads` of a ``layout`` (:func:`_layout`) and the pressure tables' ``key`` (:func:`_key`).
 
@@ -279,9 +281,10 @@ def _layout_loads(layout, key, k_bar):
     condensation of massless coordinates (T) enter afterwards, so a sweep over any of them shares the
     products with the panel tables, the cost of the lattice's loads."""
     z_load, z_control, slope = _panel_shapes(*layout)
+    moving = np.flatnonzero(np.any(z_load != 0, axis=0) | np.any(z_control != 0, axis=0) | np.any(slope != 0, axis=0))
     area = planform(*key[:3], key[4])["A"]
-    P = (z_load * area[:, None]).T @ pressure_tables(*key, k_bar)  # (k, ndof, panels), one stacked product (BLAS)
-    out = P @ slope, P @ z_control
+    P = (z_load[:, moving] * area[:, None]).T @ pressure_tables(*key, k_bar)  # (k, n, panels): one stacked product
+    out = moving, P @ slope[:, moving], P @ z_control[:, moving]
     for a in out:
         a.flags.writeable = False
     return out
@@ -303,7 +306,10 @@ def _basis_spline(nodes):
 
 def steady_matrix(model, flow):
     """A_s with generalized aerodynamic force q_n A_s q, q_n = ½ ρ V² cos²Λ, of the steady lattice (Eq. dlm-static)."""
-    return -_coefficient_loads(model, flow, (0.0,))[0][0].real / np.cos(model.wing.sweep_rad) ** 2
+    moving, slope, _ = _coefficient_loads(model, flow, (0.0,))
+    out = np.zeros((model.ndof, model.ndof))
+    out[np.ix_(moving, moving)] = -slope[0].real / np.cos(model.wing.sweep_rad) ** 2
+    return out
 
 
 def _panels(flow):

@@ -119,7 +119,9 @@ def pk_flutter(system, speed, omega, vec, tol=1e-10):
 
     On the same matrices the k-method's neutral point is the p-k root to the root finding's tolerance, so the
     secant step from ``speed`` and a speed 1e-4 above it lands within ``tol`` of ``speed`` and the two tracks
-    decide it (the frequency interpolated between them); only where it does not is the secant iterated.
+    decide it (the frequency interpolated between them), provided they followed one branch (their roots within
+    1e-3 of each other, where a speed 1e-4 apart moves a branch's root by about 1e-4); only where that does not hold
+    is the secant iterated.
 
     Returns (None, None) if p-k does not find a neutral point within 2 % of ``speed``.
     """
@@ -138,7 +140,7 @@ def pk_flutter(system, speed, omega, vec, tol=1e-10):
         (p0, p1), V1 = (root(V) for V in (speed, speed * (1 + 1e-4))), speed * (1 + 1e-4)
         g0, g1 = (2 * p.real / p.imag for p in (p0, p1))
         V = speed - g0 * (V1 - speed) / (g1 - g0)
-        if abs(V - speed) <= tol * speed:
+        if abs(V - speed) <= tol * speed and abs(p1 - p0) <= 1e-3 * abs(p0):
             return float(V), float(p0.imag + (p1.imag - p0.imag) * (V - speed) / (V1 - speed))
         V = scipy.optimize.newton(damping, speed, x1=V1, tol=tol * speed, maxiter=30)
     except (RuntimeError, np.linalg.LinAlgError):
