@@ -7,56 +7,6 @@ import os
 import platform
 import time
 
-def solves(rounds=3):
-    """What a point of ``points``' 37-angle ply sweep asks of LAPACK: the eigen-solves, linear solves and
-    factorizations by size, counted a point (a batched call counts each of its matrices), the time inside them and
-    the point's whole time, measured without the counting. What is neither is Python around them."""
-    import collections
-    import scipy.linalg
-    from wingaero.engine import open_engine
-    from wingaero.sweep import parse_vary, sweep
-    data = _plate_with_tip_store()
-    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
-
-    def point():
-        with open_engine(1, None) as engine:
-            t = time.perf_counter()
-            ds = sweep(data, ply, engine)
-            return (time.perf_counter() - t) / ds.flutter_speed.size, ds.flutter_speed.size
-    eig = eig_reference()
-    whole, points = min(point() for _ in range(rounds))
-    calls, spent = collections.Counter(), collections.Counter()
-
-    def counted(module, name):
-        solver, label = getattr(module, name), f"{module.__name__.split('.')[0]}.{name}"
-
-        def call(a, *args, **kwargs):
-            a = np.asarray(a)
-            t = time.perf_counter()
-            out = solver(a, *args, **kwargs)
-            spent[label, a.shape[-1]] += time.perf_counter() - t
-            calls[label, a.shape[-1]] += int(np.prod(a.shape[:-2], initial=1))
-            return out
-        setattr(module, name, call)
-    for name in ("eig", "eigh", "solve", "inv"):
-        counted(np.linalg, name)
-    for name in ("eig", "eigh", "lu_factor", "null_space"):
-        counted(scipy.linalg, name)
-    point()
-    print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us; a point of the sweep: {1e3 * whole:.2f} ms = "
-          f"{whole / eig:.0f} eigen-solves")
-    for name in sorted({kind for kind, _ in calls}):
-        sizes = sorted(n for kind, n in calls if kind == name)
-        if sizes:
-            time_in = sum(spent[name, n] for n in sizes) / points
-            print(f"  {name}: {sum(calls[name, n] for n in sizes) / points:.1f} a point, {1e3 * time_in:.2f} ms = "
-                  f"{time_in / eig:.1f} eigen-solves (" + ", ".join(f"n = {n}: {calls[name, n] / points:.1f} in "
-                                                            f"{1e3 * spent[name, n] / points:.2f} ms" for n in sizes) + ")")
-    inside = sum(spent.values()) / points
-    print(f"  inside LAPACK: {1e3 * inside:.2f} ms = {inside / eig:.0f} eigen-solves a point, "
-          f"{100 * inside / whole:.0f} % of the point")
-
-
 if __name__ == "__main__":  # one BLAS thread, as the command line runs (the issue's eig-ratio method)
     for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(_variable, "1")
@@ -190,6 +140,18 @@ def _plate_with_tip_store():
     return plate_with_tip_store()
 
 
+def _sweep_point():
+    """The time of a point of a 37-angle ply sweep of the plate with a 10 % tip store (``wingaero sweep --jobs 1``, in
+    process) [s], and the count of points."""
+    from wingaero.engine import open_engine
+    from wingaero.sweep import parse_vary, sweep
+    data = _plate_with_tip_store()
+    with open_engine(1, None) as engine:
+        t = time.perf_counter()
+        ds = sweep(data, [parse_vary("section.plies.0.angle=-90:90:5", data)], engine)
+        return (time.perf_counter() - t) / ds.flutter_speed.size, ds.flutter_speed.size
+
+
 def points(rounds=3):
     """The issue's two costs in complex 16 x 16 eigen-solves timed in the same run (one process, one BLAS thread):
     a certified ``analyze`` point of the plate wing with a 10 % tip store (the median over 9 ply angles of each
@@ -198,19 +160,13 @@ def points(rounds=3):
     import statistics
     from wingaero.analysis import analyze
     from wingaero.cases import assign, parse_case
-    from wingaero.engine import open_engine
-    from wingaero.sweep import parse_vary, sweep
     data = _plate_with_tip_store()
     cases = [parse_case(assign(data, "section.plies.0.angle", float(a))) for a in np.linspace(-80, 80, 9)]
-    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
     eig, point, swept = np.inf, np.inf, np.inf
     for _ in range(rounds):
         eig = min(eig, eig_reference())
         point = min(point, statistics.median(best(lambda: analyze(c), 3) for c in cases))
-        with open_engine(1, None) as engine:
-            t = time.perf_counter()
-            ds = sweep(data, ply, engine)
-            swept = min(swept, (time.perf_counter() - t) / ds.flutter_speed.size)
+        swept = min(swept, _sweep_point()[0])
     print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us")
     print(f"certified analyze point, plate + 10 % tip store, median of 9 ply angles: {1e3 * point:.2f} ms = "
           f"{point / eig:.0f} eigen-solves")
@@ -223,18 +179,8 @@ def solves(rounds=3):
     the point's whole time, measured without the counting. What is neither is Python around them."""
     import collections
     import scipy.linalg
-    from wingaero.engine import open_engine
-    from wingaero.sweep import parse_vary, sweep
-    data = _plate_with_tip_store()
-    ply = [parse_vary("section.plies.0.angle=-90:90:5", data)]
-
-    def point():
-        with open_engine(1, None) as engine:
-            t = time.perf_counter()
-            ds = sweep(data, ply, engine)
-            return (time.perf_counter() - t) / ds.flutter_speed.size, ds.flutter_speed.size
     eig = eig_reference()
-    whole, points = min(point() for _ in range(rounds))
+    whole, points = min(_sweep_point() for _ in range(rounds))
     calls, spent = collections.Counter(), collections.Counter()
 
     def counted(module, name):
@@ -252,7 +198,7 @@ def solves(rounds=3):
         counted(np.linalg, name)
     for name in ("eig", "eigh", "lu_factor", "null_space"):
         counted(scipy.linalg, name)
-    point()
+    _sweep_point()
     print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us; a point of the sweep: {1e3 * whole:.2f} ms = "
           f"{whole / eig:.0f} eigen-solves")
     for name in sorted({kind for kind, _ in calls}):
