@@ -45,10 +45,19 @@ def test_a_continued_refinement_starts_at_its_neighbours_level():
     neighbour = analyze(case).wing.certified
     assert continued(None, None).terms == START_TERMS
     assert neighbour.certificate == "estimate"
+    assert neighbour.discretization.terms - STEP >= START_TERMS  # so that a step down shows
     assert continued(None, neighbour).terms == max(START_TERMS, neighbour.discretization.terms)
-    # a neighbour certified by two solved discretizations reports the finer: its coarser may do here
+    # a neighbour certified by two solved discretizations because the coarser one's estimate was too large: the
+    # finer, which it reports, is where that estimate pointed
     two = replace(neighbour, certificate="two discretizations")
-    assert continued(None, two).terms == max(START_TERMS, neighbour.discretization.terms - STEP)
+    assert continued(None, two).terms == neighbour.discretization.terms
+    # but where only two solved discretizations certify (flutter absent, the single polynomial) the coarser of
+    # the pair may do here, and without the step down a run of such wings would climb
+    absent = replace(two, flutter=replace(neighbour.flutter, speed=None))
+    assert not absent.flutter.found
+    single = replace(two, discretization=replace(two.discretization, elements="single"))
+    for pair_only in (absent, single):
+        assert continued(None, pair_only).terms == max(START_TERMS, neighbour.discretization.terms - STEP)
     assert continued(Discretization(30), neighbour).terms == 30  # never below the case's own start
     # a neighbour that did not converge says nothing of the level this wing needs
     assert continued(None, replace(neighbour, converged=False)).terms == START_TERMS

@@ -232,13 +232,17 @@ def continued(discretization, previous):
     """Where the refinement of a wing near an already certified one starts (continuation along a sweep).
 
     ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
-    refinement starts at the discretization certified there when its estimate certified it, the one this wing
-    most likely needs; ``STEP`` terms below it when two solved discretizations did (the finer of them is
-    reported, the coarser may do here: without it, a run of wings whose certificate needs two discretizations,
-    a flutter point absent below the limit, would climb ``STEP`` terms a wing); and never below ``discretization`` (default ``START_TERMS`` terms, the element layout); from ``discretization``
-    itself when ``previous`` did not converge (its level says nothing of what this wing needs). The result is
-    certified as any other (:func:`certify`). It is never coarser than ``previous`` and may be finer than a
-    refinement from ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
+    refinement starts at the discretization reported there, the one this wing most likely needs, when an
+    estimate could have certified it: when its own estimate did, and when two solved discretizations did
+    because the coarser one's estimate was too large (the finer one is then where that estimate pointed).
+    It starts ``STEP`` terms below it when only two solved discretizations can certify that wing's results: a
+    flutter point absent below the limit (never accepted on one level), the paper's single polynomial (no
+    estimate); there the coarser of the two is what this wing's pair most likely starts from, and without the
+    step down a run of such wings would climb ``STEP`` terms a wing. Never below ``discretization`` (default
+    ``START_TERMS`` terms, the element layout); from ``discretization`` itself when ``previous`` did not
+    converge (its level says nothing of what this wing needs). The result is certified as any other
+    (:func:`certify`). It is never coarser than ``previous`` and may be finer than a refinement from
+    ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
 
     Returns
     -------
@@ -247,7 +251,9 @@ def continued(discretization, previous):
     disc = discretization or Discretization(START_TERMS)
     if previous is None or not previous.converged:
         return disc
-    below = 0 if previous.certificate == "estimate" else STEP
+    pair_only = (previous.discretization.elements == "single"
+                 or previous.flutter is not None and not previous.flutter.found)
+    below = STEP if previous.certificate != "estimate" and pair_only else 0
     return disc.with_terms(max(disc.terms, previous.discretization.terms - below))
 
 
