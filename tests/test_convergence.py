@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wingaero.aerodynamics import Flow
-from wingaero.convergence import Level, certified_analysis, certify, relative_change
+from wingaero.convergence import STEP, Level, certified_analysis, certify, relative_change
 from wingaero.exact import ExactWing
 from wingaero.galerkin import Discretization
 from wingaero.results import Divergence, FlutterPoint
@@ -80,6 +80,25 @@ class TestCertify:
         assert [n for n, _ in calls] == [10, 12]
         assert r.natural_frequencies[0] == 1.0 + 2.0**-10 and r.discretization.terms == 10 and not r.converged
         assert r.error.natural_frequencies[0] == pytest.approx(0.75 * 2.0**-10 / (1 + 2.0**-12), rel=1e-12)
+
+    @pytest.mark.parametrize("change, asked", [(4e-6, []), (1e-5, [12])])
+    def test_the_rate_is_asked_only_of_a_level_far_from_the_target(self, change, asked):
+        """A failed estimate within NEAR of the tolerance takes one step without the second estimate (to four
+        more terms) that predicts more; farther, the second estimate is made."""
+        calls, rates = [], []
+
+        def compute(disc, coarser):  # converged: two levels agree exactly
+            calls.append(disc.terms)
+            return Level(natural_frequencies=np.array([1.0]), unknowns=disc.terms)
+
+        def estimate(level, terms):
+            if terms > level.unknowns + STEP:
+                rates.append(terms)
+            return {"natural_frequencies": np.array([change * (1 - 0.5 ** ((terms - level.unknowns) // STEP))])}
+        r = certify(compute, tolerance=1e-6, estimate=estimate)
+        assert rates == asked
+        # near: one step; far: the rate (a halving a step) predicts the most steps one prediction skips
+        assert r.converged and calls == [8, 12 if asked else 10] and r.certificate == "two discretizations"
 
     def test_a_result_found_at_one_level_only_keeps_refining(self):
         def f(disc, coarser):

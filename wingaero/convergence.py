@@ -39,6 +39,12 @@ QUANTITIES = ("frequencies", "divergence", "flutter")
 #: sharp, not a bound: the change to the exact solution is larger by the further terms' share (book,
 #: "Numerical checks", where its ratio to the true change is measured on the audit sets)
 ESTIMATE_GUARD = 3.0
+#: a failed level whose every finite guarded error is within NEAR times the tolerance takes one step of STEP terms
+#: without the rate (a second estimate, to 2 STEP more terms) to predict more: on the audit sets, of the levels whose
+#: true change to STEP more terms lay between the target (tolerance / ESTIMATE_GUARD) and ten times it, the next
+#: level's change was within the target for 607 of 611 flutter speeds, 590 of 592 flutter frequencies, 231 of 232
+#: divergence speeds and 6372 of 6396 natural frequencies (the rest take one more level, the result certified alike)
+NEAR = 10.0
 #: the most steps of STEP terms one prediction skips (:func:`predicted_steps`): a poorly resolved level's rate is
 #: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots
 MAX_JUMP = 2
@@ -145,8 +151,9 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
             error = guarded(change)
             if within(error) or disc.terms + STEP > max_terms:
                 return _certified(level, error, disc, tolerance, within(error), "estimate")
-            # only results without an estimate (no flutter below the limit) fail: one step, to search for them
-            falling = any(np.any(np.isfinite(e) & (np.asarray(e) > tolerance)) for e in error.values())
+            # only results without an estimate (no flutter below the limit) fail: one step, to search for them;
+            # and one step where every finite estimate is within NEAR of the target: it will almost surely do
+            falling = any(np.any(np.isfinite(e) & (np.asarray(e) > NEAR * tolerance)) for e in error.values())
             try:  # the rate: the change to two steps more
                 further = (estimate(level, disc.terms + 2 * STEP)
                            if falling and disc.terms + 2 * STEP <= MOST_TERMS else None)
