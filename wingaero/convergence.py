@@ -125,7 +125,8 @@ def certify(compute, discretization=None, tolerance=DEFAULT_TOLERANCE, fixed=Fal
     * with ``estimate(level, terms)`` (the estimated changes of the results of ``level`` to ``terms``
       terms, keyed like :func:`numbers`), a level is returned when its error, :data:`ESTIMATE_GUARD`
       times the estimated change to ``STEP`` more terms, is within ``tolerance``; else the next level
-      solved is the one its estimates predict (:func:`predicted_steps`);
+      solved is the one its estimates predict (:func:`predicted_steps`; one step on when every finite error is
+      within :data:`NEAR` times the tolerance);
     * without, the next level has ``STEP`` more terms;
     * either way, two successive levels that agree within ``tolerance`` return the finer.
 
