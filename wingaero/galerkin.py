@@ -239,6 +239,20 @@ def state_matrix_of(bases, semispan, transverse_shear, eta):
     return N
 
 
+def _fields(N, q):
+    """The fields h, theta, f2 and g2 of coefficient vectors ``q`` (..., ndof) at the stations of ``N``."""
+    u = np.moveaxis(np.tensordot(N, q, axes=([2], [-1])), (0, 1), (-2, -1))  # (..., point, state)
+    return {name: u[..., IDX[name]] for name in ("h", "theta", "f2", "g2")}
+
+
+@functools.lru_cache(maxsize=16)
+def _uniform_state(bases, semispan, transverse_shear, stations):
+    """The state matrix on ``stations`` equally spaced stations, read-only, keyed like :func:`_quadrature`."""
+    N = state_matrix_of(bases, semispan, transverse_shear, np.linspace(0.0, 1.0, stations))
+    N.flags.writeable = False
+    return N
+
+
 @functools.lru_cache(maxsize=48)  # a certified point's levels of four store configurations; N is ~0.1-2 MB
 def _quadrature(bases, semispan, transverse_shear):
     """Gauss points eta and weights on each element, exact for the products of two trial functions, and the state
@@ -419,9 +433,13 @@ class GalerkinModel:
             ``h`` [m], ``theta`` [rad], ``f2`` and ``g2`` [rad] per unit of q, each with the
             leading axes of ``q`` and a last axis along ``eta``.
         """
-        N = self.state_matrix(eta)
-        u = np.moveaxis(np.tensordot(N, q, axes=([2], [-1])), (0, 1), (-2, -1))  # (..., point, state)
-        return {name: u[..., IDX[name]] for name in ("h", "theta", "f2", "g2")}
+        return _fields(self.state_matrix(eta), q)
+
+    def fields_on_span(self, q, stations):
+        """:meth:`fields_at` on ``stations`` equally spaced stations from root to tip, the state matrix there
+        cached by layout (the mode names of every point of a sweep are read on one grid)."""
+        return _fields(_uniform_state(tuple(self.bases.items()), self.wing.semispan,
+                                      self.wing.section.transverse_shear, stations), q)
 
     def _check_conditioning(self):
         kind, n = self.discretization.basis, self.discretization.terms

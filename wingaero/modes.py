@@ -131,7 +131,7 @@ def mode_labels(model, q, stations=401):
     """
     q = np.asarray(q, float)
     share = np.atleast_1d(bending_share(model, q))
-    fields = model.fields_at(q.T, np.linspace(0.0, 1.0, stations))
+    fields = model.fields_on_span(q.T, stations)
     return [label(s, h, t) for s, h, t in zip(share, fields["h"], fields["theta"])]
 
 
