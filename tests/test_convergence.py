@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wingaero.aerodynamics import Flow
-from wingaero.convergence import STEP, Level, certified_analysis, certify, relative_change
+from wingaero.convergence import MAX_JUMP, STEP, Level, certified_analysis, certify, relative_change
 from wingaero.exact import ExactWing
 from wingaero.galerkin import Discretization
 from wingaero.results import Divergence, FlutterPoint
@@ -98,7 +98,8 @@ class TestCertify:
         r = certify(compute, tolerance=1e-6, estimate=estimate)
         assert rates == asked
         # near: one step; far: the rate (a halving a step) predicts the most steps one prediction skips
-        assert r.converged and calls == [8, 12 if asked else 10] and r.certificate == "two discretizations"
+        assert r.converged and r.certificate == "two discretizations"
+        assert calls == [8, 8 + STEP * min(4, MAX_JUMP) if asked else 10]  # a halving a step asks for 4
 
     def test_a_result_found_at_one_level_only_keeps_refining(self):
         def f(disc, coarser):

@@ -46,8 +46,13 @@ ESTIMATE_GUARD = 3.0
 #: divergence speeds and 6372 of 6396 natural frequencies (the rest take one more level, the result certified alike)
 NEAR = 10.0
 #: the most steps of STEP terms one prediction skips (:func:`predicted_steps`): a poorly resolved level's rate is
-#: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots
-MAX_JUMP = 2
+#: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots.
+#: Overshooting costs a little more per level, stopping short a whole level and its estimates: on samples of the
+#: three audit sets (60 paper wings, 37 plates, 60 calibration wings, certified from START_TERMS) a cap of 2, 3, 4
+#: and 5 steps solved 168, 138, 123, 123 levels of the paper wings (111, 97, 79, 79 of the plates; 171, 151, 129, 129
+#: of the calibration's) with 249, 198, 180, 180 estimates (170, 140, 111, 111; 249, 203, 176, 176): beyond 4 no
+#: level is saved and each overshoots further
+MAX_JUMP = 4
 
 
 @dataclass(frozen=True, kw_only=True)
