@@ -239,6 +239,22 @@ def state_matrix_of(bases, semispan, transverse_shear, eta):
     return N
 
 
+def _split(massive):
+    """An orthonormal basis Y of the span of the columns ``massive`` and one, Z, of its orthogonal complement."""
+    Y = np.linalg.qr(massive)[0]
+    return Y, np.linalg.svd(Y.T)[2][Y.shape[1]:].T
+
+
+@functools.lru_cache(maxsize=64)
+def _coordinate_split(ndof, blocks):
+    """:func:`_split` of the unit columns of the coordinate ``blocks`` ((start, stop) pairs), read-only: it depends
+    on the layout alone, which the points of a sweep share."""
+    out = _split(np.hstack([np.eye(ndof)[:, start:stop] for start, stop in blocks]))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 def _fields(N, q):
     """The fields h, theta, f2 and g2 of coefficient vectors ``q`` (..., ndof) at the stations of ``N``."""
     u = np.moveaxis(np.tensordot(N, q, axes=([2], [-1])), (0, 1), (-2, -1))  # (..., point, state)
@@ -514,22 +530,23 @@ class GalerkinModel:
         scaled to unit diagonal of T^T K T (Jacobi scaling): eigenvalues do not change,
         and elements of very different lengths keep the matrices well conditioned.
         """
-        massive = [np.eye(self.ndof)[:, self.block(f)] for f in ("h", "theta")]
+        blocks = tuple((self.block(f).start, self.block(f).stop) for f in ("h", "theta"))
+        massive = [np.eye(self.ndof)[:, slice(*b)] for b in blocks]
+        Nf = []
         if self.wing.section.transverse_shear:
             # a store on a swept wing gives f2 the pitch inertia m (E_p^2 + K_p^2) sin^2(Lambda);
             # below 1e-10 of the wing's own pitch inertia it only adds a mode of near-infinite
             # frequency that ruins the conditioning, so it is condensed with the massless ones
             wing_pitch = self.wing.section.mass(self.wing.chord)[IDX["theta"], IDX["theta"]] * self.wing.semispan
-            Nf = []
             for store in self.wing.stores:
                 s = np.sin(self.wing.sweep_rad)
                 inertia = store.mass * ((store.cg_offset * self.wing.chord) ** 2 + store.radius_of_gyration**2)
                 if inertia * s**2 > 1e-10 * wing_pitch:
                     Nf.append(self.state_matrix([store.position])[0, IDX["f2"]])
-            if Nf:
-                massive.append(np.linalg.qr(np.array(Nf).T)[0])
-        Y = np.linalg.qr(np.hstack(massive))[0]
-        Z = np.linalg.svd(Y.T)[2][Y.shape[1]:].T  # orthogonal complement
+        if Nf:
+            Y, Z = _split(np.hstack(massive + [np.linalg.qr(np.array(Nf).T)[0]]))
+        else:  # the coordinate blocks alone: the same for every wing of this layout
+            Y, Z = _coordinate_split(self.ndof, blocks)
         if Z.shape[1]:
             KZ = self.K @ Z
             Y = Y - Z @ np.linalg.solve(Z.T @ KZ, KZ.T @ Y)
