@@ -261,6 +261,14 @@ def _fields(N, q):
     return {name: u[..., IDX[name]] for name in ("h", "theta", "f2", "g2")}
 
 
+@functools.lru_cache(maxsize=256)
+def _station_state(bases, semispan, transverse_shear, eta):
+    """The state matrix at one station, read-only, keyed like :func:`_quadrature`."""
+    N = state_matrix_of(bases, semispan, transverse_shear, [eta])[0]
+    N.flags.writeable = False
+    return N
+
+
 @functools.lru_cache(maxsize=16)
 def _uniform_state(bases, semispan, transverse_shear, stations):
     """The state matrix on ``stations`` equally spaced stations, read-only, keyed like :func:`_quadrature`."""
@@ -389,7 +397,7 @@ class GalerkinModel:
         self.K = self.integral(E.T @ C @ E)
         self.M = self.integral(wing.section.mass(c))
         for store in wing.stores:
-            Ns = self.state_matrix([store.position])[0]
+            Ns = self.station_state(store.position)
             self.M += Ns.T @ store.mass_matrix(wing.sweep, c) @ Ns
         self.K = (self.K + self.K.T) / 2
         self.M = (self.M + self.M.T) / 2
@@ -415,6 +423,12 @@ class GalerkinModel:
             Shape (len(eta), len(STATE), ndof).
         """
         return state_matrix_of(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear, eta)
+
+    def station_state(self, eta):
+        """:meth:`state_matrix` at one station ``eta`` (len(STATE), ndof), read-only and cached by layout: a store's
+        station is the same for every wing of a sweep that does not move it."""
+        return _station_state(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear,
+                              float(eta))
 
     def integral(self, local, weight=None):
         r"""The integral :math:`l \int_0^1 N^T L N \, d\eta` of the matrix ``local`` (:math:`L`) by Gauss quadrature;
@@ -542,7 +556,7 @@ class GalerkinModel:
                 s = np.sin(self.wing.sweep_rad)
                 inertia = store.mass * ((store.cg_offset * self.wing.chord) ** 2 + store.radius_of_gyration**2)
                 if inertia * s**2 > 1e-10 * wing_pitch:
-                    Nf.append(self.state_matrix([store.position])[0, IDX["f2"]])
+                    Nf.append(self.station_state(store.position)[IDX["f2"]])
         if Nf:
             Y, Z = _split(np.hstack(massive + [np.linalg.qr(np.array(Nf).T)[0]]))
         else:  # the coordinate blocks alone: the same for every wing of this layout

@@ -46,7 +46,7 @@ def weight_load(model, gravity=STANDARD_GRAVITY):
     f = -gravity * w @ (mass[IDX["h"], IDX["h"]] * model.N[:, IDX["h"]]
                         + mass[IDX["h"], IDX["theta"]] * model.N[:, IDX["theta"]])
     for store in wing.stores:
-        Ns = model.state_matrix([store.position])[0]
+        Ns = model.station_state(store.position)
         f += Ns.T @ store.weight(wing.sweep, wing.chord, gravity)
     return f
 
