@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from wingaero import refine
+from wingaero import pk, refine
 from wingaero.aerodynamics import Flow
 from wingaero.flutter import FlutterSystem, flutter_point
 from wingaero.galerkin import Discretization
@@ -39,13 +39,66 @@ def test_k_method_and_pk_agree(goland_system):
 
 @pytest.mark.parametrize("off", [1e-3, -1e-2])
 def test_pk_check_started_off_the_root_iterates_to_it(goland_system, off):
-    """From the k-method's point the p-k root is one secant step away (measured 4e-13 on a ply sweep); started
+    """From the k-method's point the p-k root is one Newton step away (measured 4e-13 on a ply sweep); started
     off it, the check iterates and finds the same root."""
     r = goland_system.flutter(max_speed=400.0)
     shape = goland_system.neutral_shape(r)
     speed, omega = goland_system.pk_flutter(r.speed * (1 + off), r.angular_frequency, shape)
     assert speed == pytest.approx(r.pk_speed, rel=1e-9)
     assert omega == pytest.approx(r.pk_angular_frequency, rel=1e-9)
+
+
+def _counted_tracks(monkeypatch):
+    """The speeds of every p-k track from here on."""
+    speeds, track = [], pk.pk_track
+    monkeypatch.setattr(pk, "pk_track", lambda system, speed, *a, **k: (speeds.append(speed),
+                                                                         track(system, speed, *a, **k))[1])
+    return speeds
+
+
+@pytest.mark.parametrize("aerodynamics", ["strip", "doublet-lattice"])
+def test_root_derivative_matches_central_differences_of_tracks(aerodynamics):
+    """dP/dV of the p-k root by perturbation against central differences of converged tracks 1e-6 V either side:
+    measured 8e-10 (strip) and 1.1e-9 (lattice) apart here, at most 2e-9 on the 37-angle ply sweep of the
+    benchmarks, the differences' own error; leaving out the consistency term moves it by 7 to 13 %."""
+    panels = (4, 12) if aerodynamics == "doublet-lattice" else None
+    system = FlutterSystem(plate(30.0), Flow(aerodynamics=aerodynamics, panels=panels), Discretization(6))
+    r = system.flutter(1500.0, pk_check=False)
+    ref = system.neutral_shape(r)[:, None]
+    p, shape = system.pk_track(r.speed, [r.angular_frequency], ref)
+    dp = pk.root_derivative(system, r.speed, p[0], shape[:, 0])
+    above, below = (system.pk_track(r.speed * (1 + h), [r.angular_frequency], ref)[0][0] for h in (1e-6, -1e-6))
+    assert abs(dp / ((above - below) / (2e-6 * r.speed)) - 1) < 1e-7
+
+
+@pytest.mark.parametrize("off", [0.0, 3e-11, -8e-11])
+def test_one_track_agrees_with_two(goland_system, monkeypatch, off):
+    """Started ``off`` the k-method point, within the tolerance, one track and a Newton step decide the check; with
+    that step refused the two tracks' secant gives the same point: measured 2e-15 apart (speed), 8e-15
+    (frequency) at -8e-11, and at most 4e-14 on plates under strip theory and the lattice. A slope 12 % off (the
+    consistency term left out) would move the speed by about 1e-11 here."""
+    r = goland_system.flutter(400.0, pk_check=False)
+    shape = goland_system.neutral_shape(r)
+    speeds = _counted_tracks(monkeypatch)
+    one = goland_system.pk_flutter(r.speed * (1 + off), r.angular_frequency, shape)
+    assert len(speeds) == 1
+    monkeypatch.setattr(pk, "newton_check", lambda *a, **k: None)
+    two = goland_system.pk_flutter(r.speed * (1 + off), r.angular_frequency, shape)
+    assert len(speeds) == 3
+    assert one == pytest.approx(two, rel=1e-13)
+
+
+def test_pk_check_off_the_k_method_branch_falls_back_to_two_tracks(goland_system, monkeypatch):
+    """Started 1e-5 off the k-method's frequency the track still converges to its root, but the root is then farther
+    from the frequency given than the on-branch guard allows (1e-6): two tracks decide, on the same root to the
+    tracks' tolerance (1e-10 in the frequency; measured 3e-13 apart in the speed)."""
+    r = goland_system.flutter(400.0, pk_check=False)
+    shape = goland_system.neutral_shape(r)
+    speeds = _counted_tracks(monkeypatch)
+    one = goland_system.pk_flutter(r.speed, r.angular_frequency, shape)
+    two = goland_system.pk_flutter(r.speed, r.angular_frequency * (1 + 1e-5), shape)
+    assert len(speeds) == 3 and speeds[2] == pytest.approx(r.speed * (1 + pk.TRACK_STEP), rel=1e-15)
+    assert one == pytest.approx(two, rel=1e-10)
 
 
 def test_pk_damping_changes_sign_at_the_flutter_speed(goland_system):

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from .tracking import best_match, confirms
+from .tracking import best_match, confirms, mac
 
 
 def pk_matrix(K, M, loads, rate, k):
@@ -113,15 +113,107 @@ def pk_sweep(system, speeds, branches=None):
     return out
 
 
+def root_derivative(system, speed, p, shape):
+    r"""The speed derivative :math:`dP/dV` [1/m] of a consistent p-k root :math:`P(V)` (right eigenvector
+    ``shape``) at ``speed``, by first-order perturbation of its eigenproblem; None where it cannot be taken.
+
+    Write the p-k problem at speed :math:`V` as :math:`F(p; \omega, V)\,a = 0` with
+
+    .. math::
+
+        F = p^2 M + K - \omega^2 A(k), \qquad k = \frac{\omega b}{V \cos\Lambda}, \qquad
+        \omega = \mathrm{Im}\,p,
+
+    (:func:`pk_matrix`'s :math:`(V\cos\Lambda/b)^2 k^2` is :math:`\omega^2`). Held at a frequency
+    :math:`\omega` and speed :math:`V`, a simple root :math:`p(\omega, V)` with left eigenvector :math:`w`
+    (:math:`w^T F = 0`) moves by :math:`p_\theta = -w^T F_\theta a / (w^T F_p a)`, :math:`F_p = 2 p M`, with
+
+    .. math::
+
+        F_\omega = -\omega \left[2 A + k A'(k)\right], \qquad F_V = \frac{\omega^2 k}{V} A'(k),
+
+    since :math:`\partial k/\partial\omega = k/\omega` and :math:`\partial k/\partial V = -k/V`. The p-k root is
+    the consistent one, :math:`\omega(V) = \mathrm{Im}\,p(\omega(V), V)`; differentiating that identity,
+
+    .. math::
+
+        \frac{d\omega}{dV} = \frac{\mathrm{Im}\,p_V}{1 - \mathrm{Im}\,p_\omega}, \qquad
+        \frac{dP}{dV} = p_V + p_\omega \frac{d\omega}{dV},
+
+    and :math:`\mathrm{Im}\,dP/dV = d\omega/dV`. The denominators vanish where the root is double (:math:`w^T M a
+    \to 0`, a coalescence) or where the consistency iteration has no unique fixed point
+    (:math:`\mathrm{Im}\,p_\omega \to 1`): there the derivative grows without bound, which a caller bounding it
+    sees. :math:`A'(k)` is the three-point backward difference of the operator's weights (step :math:`10^{-5} k`,
+    below k so as to stay inside a tabulated operator's range): relative error about :math:`10^{-10}`.
+    :math:`w` is one inverse-iteration step on :math:`F^T` from :math:`\bar a`, exact to the tolerance to which
+    ``p`` is consistent.
+    """
+    omega, b = p.imag, system.b
+    k = omega * b / (speed * system.cos)
+    h = 1e-5
+    W = system.aero.k_weights(k * np.array([1.0, 1.0 - h, 1.0 - 2 * h]))
+    dW = (3 * W[0] - 4 * W[1] + W[2]) / (2 * h * k)
+    H = system.aero.term_matrices
+    F = p ** 2 * system.M + system.K - omega ** 2 * np.tensordot(W[0], H, axes=1)
+    try:
+        w = np.linalg.solve(F.T, shape.conj())
+    except np.linalg.LinAlgError:  # p is a root of F to working precision, and w^T F's null vector not found
+        return None
+    wHa = np.einsum("i,mij,j->m", w, H, shape)
+    wAa, wdAa, wMa = W[0] @ wHa, dW @ wHa, w @ system.M @ shape
+    p_omega = omega * (2 * wAa + k * wdAa) / (2 * p * wMa)
+    p_speed = -omega ** 2 * k * wdAa / (speed * 2 * p * wMa)
+    return p_speed + p_omega * p_speed.imag / (1 - p_omega.imag)
+
+
+#: the relative speed step between the two p-k tracks of :func:`pk_flutter`, and how far apart (relative) their roots
+#: may lie for them to have followed one branch: a step of 1e-4 moves a branch's root by about 1e-4
+TRACK_STEP, ONE_BRANCH = 1e-4, 1e-3
+
+
+def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
+    r"""The p-k flutter point (speed [m/s], circular frequency [rad/s]) one Newton step from the consistent root
+    ``p`` (shape ``shape``) at ``speed``, when that step decides it; else None.
+
+    With :math:`P' = dP/dV` (:func:`root_derivative`) the damping :math:`g = 2\,\mathrm{Re}\,P/\mathrm{Im}\,P` has
+    :math:`g' = 2 (\mathrm{Re}\,P' \,\mathrm{Im}\,P - \mathrm{Re}\,P\,\mathrm{Im}\,P') / (\mathrm{Im}\,P)^2`; the
+    step :math:`\Delta = -g/g'` decides the point when :math:`|\Delta| \le` ``tol`` :math:`V`, and then the speed is
+    :math:`V + \Delta` and the frequency :math:`\mathrm{Im}\,P + \mathrm{Im}\,P'\,\Delta`. Its error is the
+    curvature's, :math:`|g''| \Delta^2 / (2 |g'|)`: second order in a step of at most ``tol`` :math:`V`.
+
+    The guard stands in for that of the two tracks (their roots within :data:`ONE_BRANCH` of each other): the root
+    linearised to the second track's speed must lie as near, :math:`|P'|\,` :data:`TRACK_STEP` :math:`V \le`
+    :data:`ONE_BRANCH` :math:`|P|`. That bounds the root's sensitivity, which grows without bound towards a
+    coalescence (near a square-root branch point at a distance :math:`\delta` in speed, :math:`|P'| \propto
+    \delta^{-1/2}` and :math:`V |g''/g'| \approx V / (2\delta)`) and where the consistency has no unique fixed
+    point, the two places where the linearisation's range could shrink to the step. The track itself cannot
+    change branch between two speeds, as the second track could; instead it is asked to have landed on the
+    k-method's root, :math:`|P - i\omega_k| \le 10^{-6} \omega_k` with its shape matching the k-method's,
+    :math:`1 - \mathrm{MAC} \le 10^{-6}` (shapes within :data:`ONE_BRANCH` of each other): on the same matrices
+    that root is :math:`i\omega_k` itself, to the root finding's tolerance.
+    """
+    dp = root_derivative(system, speed, p, shape)
+    if dp is None or not np.isfinite(dp):
+        return None
+    g, dg = 2 * p.real / p.imag, 2 * (dp.real * p.imag - p.real * dp.imag) / p.imag ** 2
+    step = -g / dg if dg != 0 else np.inf
+    on_branch = (abs(p - 1j * omega) <= 1e-6 * omega and mac(vec[:, None], shape[:, None])[0, 0] >= 1 - 1e-6
+                 and abs(dp) * TRACK_STEP * speed <= ONE_BRANCH * abs(p))
+    if not (on_branch and abs(step) <= tol * speed):
+        return None
+    return float(speed + step), float(p.imag + dp.imag * step)
+
+
 def pk_flutter(system, speed, omega, vec, tol=1e-10):
-    """Zero of the p-k damping 2 Re(p)/Im(p) near a k-method flutter point (secant iteration): the speed [m/s] and
-    circular frequency [rad/s].
+    """Zero of the p-k damping 2 Re(p)/Im(p) near a k-method flutter point: the speed [m/s] and circular
+    frequency [rad/s].
 
     On the same matrices the k-method's neutral point is the p-k root to the root finding's tolerance, so the
-    secant step from ``speed`` and a speed 1e-4 above it lands within ``tol`` of ``speed`` and the two tracks
-    decide it (the frequency interpolated between them), provided they followed one branch (their roots within
-    1e-3 of each other, where a speed 1e-4 apart moves a branch's root by about 1e-4); only where that does not hold
-    is the secant iterated.
+    track at ``speed`` lands on it at once and one Newton step of its damping, with the slope from the root's
+    derivative, decides the point (:func:`newton_check`). Where that does not hold, two tracks do: the secant
+    step from ``speed`` and a speed :data:`TRACK_STEP` above it decides when it lands within ``tol`` of
+    ``speed`` (the frequency interpolated between them) and they followed one branch (their roots within
+    :data:`ONE_BRANCH` of each other); only where that does not hold either is the secant iterated.
 
     Returns (None, None) if p-k does not find a neutral point within 2 % of ``speed``.
     """
@@ -137,10 +229,15 @@ def pk_flutter(system, speed, omega, vec, tol=1e-10):
         return 2 * p.real / p.imag
 
     try:
-        (p0, p1), V1 = (root(V) for V in (speed, speed * (1 + 1e-4))), speed * (1 + 1e-4)
+        p, shape = pk_track(system, speed, [omega], ref)
+        decided = newton_check(system, speed, omega, vec, p[0], shape[:, 0], tol)
+        if decided is not None:
+            return decided
+        p0, V1 = p[0], speed * (1 + TRACK_STEP)
+        p1 = root(V1)
         g0, g1 = (2 * p.real / p.imag for p in (p0, p1))
         V = speed - g0 * (V1 - speed) / (g1 - g0)
-        if abs(V - speed) <= tol * speed and abs(p1 - p0) <= 1e-3 * abs(p0):
+        if abs(V - speed) <= tol * speed and abs(p1 - p0) <= ONE_BRANCH * abs(p0):
             return float(V), float(p0.imag + (p1.imag - p0.imag) * (V - speed) / (V1 - speed))
         V = scipy.optimize.newton(damping, speed, x1=V1, tol=tol * speed, maxiter=30)
     except (RuntimeError, np.linalg.LinAlgError):
