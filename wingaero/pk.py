@@ -166,9 +166,11 @@ def root_derivative(system, speed, p, shape):
     return p_speed + p_omega * p_speed.imag / (1 - p_omega.imag)
 
 
-#: the relative speed step between the two p-k tracks of :func:`pk_flutter`, and how far apart (relative) their roots
-#: may lie for them to have followed one branch: a step of 1e-4 moves a branch's root by about 1e-4
-TRACK_STEP, ONE_BRANCH = 1e-4, 1e-3
+#: the relative speed step between the two p-k tracks of :func:`pk_flutter`
+TRACK_STEP = 1e-4
+#: how far apart (relative) the roots of the two tracks may lie for them to have followed one branch: a step of
+#: :data:`TRACK_STEP` moves a branch's root by about that much
+ONE_BRANCH = 1e-3
 
 
 def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
@@ -178,8 +180,9 @@ def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
     With :math:`P' = dP/dV` (:func:`root_derivative`) the damping :math:`g = 2\,\mathrm{Re}\,P/\mathrm{Im}\,P` has
     :math:`g' = 2 (\mathrm{Re}\,P' \,\mathrm{Im}\,P - \mathrm{Re}\,P\,\mathrm{Im}\,P') / (\mathrm{Im}\,P)^2`; the
     step :math:`\Delta = -g/g'` decides the point when :math:`|\Delta| \le` ``tol`` :math:`V`, and then the speed is
-    :math:`V + \Delta` and the frequency :math:`\mathrm{Im}\,P + \mathrm{Im}\,P'\,\Delta`. Its error is the
-    curvature's, :math:`|g''| \Delta^2 / (2 |g'|)`: second order in a step of at most ``tol`` :math:`V`.
+    :math:`V + \Delta` and the frequency :math:`\mathrm{Im}\,P + \mathrm{Im}\,P'\,\Delta`. The step errs by the
+    curvature's :math:`|g''| \Delta^2 / (2 |g'|)`, and a relative error :math:`\epsilon` of the slope moves the
+    point by :math:`\epsilon \Delta`: both far smaller than the step, itself at most ``tol`` :math:`V`.
 
     The guard stands in for that of the two tracks (their roots within :data:`ONE_BRANCH` of each other): the root
     linearised to the second track's speed must lie as near, :math:`|P'|\,` :data:`TRACK_STEP` :math:`V \le`
