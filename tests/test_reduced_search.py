@@ -155,3 +155,54 @@ def test_a_hump_below_the_flutter_speed_is_refined_alike(phi):
              and c.speed <= full.speed]
     assert humps
     assert reduced.mode == full.mode and reduced.speed == pytest.approx(full.speed, rel=1e-10)
+
+
+def test_a_root_refined_on_the_modes_first_is_the_full_discretizations():
+    """Every sign change of the reduced grid of the wings above, at 8 and 12 terms: refined on the modes first, then
+    by the secant on the full discretization from there, against Brent's method on the full discretization from the
+    grid's bracket. Found wherever Brent's method finds it (95 roots; 18 that neither finds are tracked across), the
+    same k to 1e-10 (Brent's tolerance; measured 2.5e-11) and the same shape, with fewer full eigenproblems."""
+    from wingaero.kmethod import crossings
+    from wingaero.refine import k_root, modal_root
+    from wingaero.tracking import mac
+    found = 0
+    for label, wing, flow, max_speed in _wings():
+        for terms in (8, 12):
+            system = FlutterSystem(wing, flow, Discretization(terms))
+            grid = system.modal_sweep(system.k_grid(max_speed))
+            for c in (c for c in crossings(grid, max_speed) if c.kind == "root"):
+                modal, full = modal_root(system, c, grid), k_root(system, *c.bracket, c.shape)
+                assert modal.found == full.found, label
+                if full.found:
+                    found += 1
+                    assert modal.k == pytest.approx(full.k, rel=1e-10), label
+                    assert mac(modal.shape[:, None], full.shape[:, None])[0, 0] > 1 - 1e-9, label
+    assert found >= 90
+
+
+def test_a_root_the_modes_place_wrongly_is_refined_on_the_full_discretization(monkeypatch):
+    """Planted truncation error: the modes' g between the grid's points shifted by 1e-3, so that their root lies
+    outside the window the truncation estimate allows the full one. The secant from there is refused, every root is
+    refined as on the full grid, and the point is the same."""
+    import wingaero.refine as refine
+    system, max_speed = _plate()
+    honest = system.flutter(max_speed, pk_check=False)
+    assert honest.search == "reduced"
+    modal_branch, modal_root, outcomes = refine.modal_branch, refine.modal_root, []
+
+    def shifted(*args):
+        mu, delta, shape = modal_branch(*args)
+        return mu + 1e-3j * mu.real, delta, shape
+
+    def spied(*args):
+        root = modal_root(*args)
+        outcomes.append(root.found)
+        return root
+    monkeypatch.setattr(refine, "modal_root", spied)
+    assert system.flutter(max_speed, pk_check=False) == honest and all(outcomes)
+    outcomes.clear()
+    monkeypatch.setattr(refine, "modal_branch", shifted)
+    point = system.flutter(max_speed, pk_check=False)
+    assert outcomes and not any(outcomes)
+    assert point.search == "reduced" and point.mode == honest.mode
+    assert point.speed == pytest.approx(honest.speed, rel=1e-10)

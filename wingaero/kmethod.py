@@ -164,11 +164,9 @@ def modal_sweep(system, k, modes=None, min_mac=0.9, max_points=400):
     if m < system.n_modes:
         raise ValueError(f"modes: at least the {system.n_modes} tracked branches (got {modes})")
     phi = system.vacuum_shapes[:, :m]
-    A = system.modal_term_matrices
-    D11 = A[:, :m, :m].reshape(len(A), -1)
 
     def eigen(kk):
-        return np.linalg.eig(np.diag(flexibility[:m]) + (system.aero.k_weights(kk) @ D11).reshape(kk.shape + (m, m)))
+        return np.linalg.eig(_modal_matrix(system, system.aero.k_weights(kk), m))
     def lift(v):  # unit shapes on the full discretization's coordinates
         shapes = phi @ v
         return shapes / np.linalg.norm(shapes, axis=-2, keepdims=True)
@@ -177,16 +175,44 @@ def modal_sweep(system, k, modes=None, min_mac=0.9, max_points=400):
     y = np.take_along_axis(V, sel[:, None, :], axis=2)  # (point, mode, branch)
     xh = np.take_along_axis(np.linalg.inv(V), sel[:, :, None], axis=1)  # left eigenvectors, x^H y = 1
     lam = np.take_along_axis(lam, sel, axis=1)
-    W = system.aero.k_weights(k)
+    delta = _truncation(system, system.aero.k_weights(k), lam, y, xh)
+    reduced, grid = _grid(system, k, lam, phi @ y), _grid(system, k, lam + delta, phi @ y)
+    return ModalGrid(**vars(grid), modes=m, mu=lam + delta, correction=delta, g_change=np.abs(grid.g - reduced.g),
+                     reach=(system.b / (k * system.cos)) ** 2, assignment_margin=margin)
+
+
+def _modal_matrix(system, W, m):
+    """D_11 of Eq. (eq-modal-k) on the lowest ``m`` in-vacuo modes at the aerodynamic operator's weights ``W``
+    (``aero.k_weights`` of the reduced frequencies, (..., term)), stacked over them."""
+    A = system.modal_term_matrices[:, :m, :m].reshape(len(system.modal_term_matrices), -1)
+    return np.diag(system.modal_flexibility[:m]) + (W @ A).reshape(W.shape[:-1] + (m, m))
+
+
+def _truncation(system, W, lam, y, xh):
+    """delta of Eq. (eq-truncation) (point, branch) for the eigenvalues ``lam`` (point, branch) of D_11 at the
+    weights ``W`` (point, term), their right eigenvectors ``y`` (point, mode, branch) and left ones ``xh``
+    (point, branch, mode)."""
+    m, A, flexibility = y.shape[1], system.modal_term_matrices, system.modal_flexibility
     D12 = np.einsum("pt,tij->pij", W, A[:, :m, m:])
     D21 = np.einsum("pt,tij->pij", W, A[:, m:, :m])
     d22 = flexibility[m:] + np.einsum("pt,ti->pi", W, np.diagonal(A[:, m:, m:], axis1=1, axis2=2))
     with np.errstate(divide="ignore", invalid="ignore"):  # an exact tie gives inf, which decided() refuses
         z = (D21 @ y) / (lam[:, None, :] - d22[:, :, None])
-    delta = np.einsum("pbi,pij,pjb->pb", xh, D12, z)
-    reduced, grid = _grid(system, k, lam, phi @ y), _grid(system, k, lam + delta, phi @ y)
-    return ModalGrid(**vars(grid), modes=m, mu=lam + delta, correction=delta, g_change=np.abs(grid.g - reduced.g),
-                     reach=(system.b / (k * system.cos)) ** 2, assignment_margin=margin)
+    return np.einsum("pbi,pij,pjb->pb", xh, D12, z)
+
+
+def modal_branch(system, k, ref, modes):
+    """The eigenvalue mu [s²] of the branch whose shape best matches ``ref`` at the reduced frequency ``k``, on the
+    lowest ``modes`` in-vacuo modes corrected by the truncation estimate as on :func:`modal_sweep`'s grid, its
+    correction delta [s²] and its unit shape on the full discretization's coordinates: the grid's branch between its
+    points."""
+    W = system.aero.k_weights(np.array([k]))
+    lam, V = np.linalg.eig(_modal_matrix(system, W, modes))
+    shapes = system.vacuum_shapes[:, :modes] @ V[0]
+    i = np.argmax(np.abs(ref.conj() @ shapes) / np.linalg.norm(shapes, axis=0))
+    xh = np.linalg.inv(V[0])[i]
+    delta = _truncation(system, W, lam[:, i:i + 1], V[:, :, i:i + 1], xh[None, None, :])[0, 0]
+    return lam[0, i] + delta, delta, shapes[:, i] / np.linalg.norm(shapes[:, i])
 
 
 def decided(grid, limit, guard=GUARD):

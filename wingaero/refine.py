@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.optimize
 
-from .kmethod import crossings, k_branch, neutral_steps
+from .kmethod import GUARD, ModalGrid, crossings, k_branch, modal_branch, neutral_steps
 from .results import FlutterPoint
 from .tracking import best_match, confirms, mac, track
 
@@ -59,7 +59,7 @@ def lowest_point(system, grid, max_speed, branch):
     for c in sorted(candidates, key=lambda c: c.speed):
         if best is not None and c.speed > best.speed:
             break
-        root, expected = crossing_root(system, c)
+        root, expected = crossing_root(system, c, grid)
         evaluations += root.evaluations
         if not root.found:
             lost += [c.bracket] if expected else []
@@ -71,14 +71,20 @@ def lowest_point(system, grid, max_speed, branch):
     return best, shape, evaluations, lost
 
 
-def crossing_root(system, c):
+def crossing_root(system, c, grid=None):
     """The :class:`Root` of one :class:`wingaero.kmethod.Crossing` on the full discretization, and whether one must
     exist: a sign change of g, or a hump found positive, must hold a root; a pole may have none, or a hump stay
-    negative."""
+    negative. ``grid``: the crossing's grid; when it is on the in-vacuo modes (a
+    :class:`wingaero.kmethod.ModalGrid`), a sign change is refined on them first (:func:`modal_root`)."""
     k_lo, k_hi = c.bracket
     if c.kind == "pole":  # is there a root before Re mu reaches zero?
         return retracked_root(system, k_lo, k_hi, c.shape), False
     spent = 0
+    if c.kind == "root" and isinstance(grid, ModalGrid):
+        root = modal_root(system, c, grid)
+        if root.found:
+            return root, True
+        spent = root.evaluations
     if c.kind == "hump":  # is g positive anywhere between the grid points?
         k_lo, spent = hump(system, k_lo, k_hi, c.shape)
         if k_lo is None:
@@ -88,6 +94,68 @@ def crossing_root(system, c):
         spent += root.evaluations
         root = retracked_root(system, k_lo, k_hi, c.shape)
     return replace(root, evaluations=root.evaluations + spent), True
+
+
+def modal_root(system, c, grid):
+    r"""The root of the sign change ``c`` of ``grid`` (a :class:`wingaero.kmethod.ModalGrid`) on the full
+    discretization, refined first on the grid's in-vacuo modes: a :class:`Root`, or one not found (with the
+    eigenproblems spent) wherever this fails, for :func:`crossing_root` to refine ``c`` as on the full grid.
+
+    Brent's method finds the root :math:`k_m` of the grid's own :math:`g`, from the corrected eigenvalue
+    :math:`\mu = \lambda + \delta` of Eq. (eq-truncation) (:func:`wingaero.kmethod.modal_branch`), in the
+    bracket, whose ends are the grid's points. The full discretization's :math:`g_f` differs from that :math:`g` by
+    what the truncation estimate leaves out, which the grid's guard takes to be at most ``GUARD`` times the change
+    :math:`|\Delta g|` that :math:`\delta` made (:func:`wingaero.kmethod.decided`; the grid is kept only where it
+    holds). With :math:`g(k_m) = 0` and :math:`g'` the slope of :math:`g`, to first order in :math:`k_f - k_m`,
+
+    .. math::
+
+        |k_f - k_m| = \frac{|g_f(k_m)|}{|g'(k_m)|} \le w = \mathrm{GUARD}\,\frac{|\Delta g(k_m)|}{|g'(k_m)|}.
+
+    So the full root is sought within :math:`w` of :math:`k_m` (and in the bracket), by the secant method on
+    followed eigenpairs started from the modal eigenpair at :math:`k_m`, its first step Newton's with the modal
+    slope (the secant of Brent's two last points); its second point is off the root by :math:`|k_f - k_m|` times
+    the slope's relative error, so it ends in one or two more steps, at the tolerance of :func:`flutter_near`,
+    tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem confirms it neutral on
+    the branch of ``c``'s shape (:func:`_neutral_here`), as :func:`k_root` keeps its own.
+    """
+    (k_lo, k_hi), b = c.bracket, c.branch
+    j = np.flatnonzero(grid.k == k_hi)[0]
+    seen = {grid.k[i]: (grid.mu[i, b], grid.correction[i, b], grid.shapes[i][:, b]) for i in (j, j + 1)}
+
+    def modal(k):
+        if k not in seen:
+            seen[k] = modal_branch(system, k, c.shape, grid.modes)
+        return seen[k]
+
+    def g_modal(k):
+        return k_branch(modal(k)[0])[1]
+
+    if not g_modal(k_lo) * g_modal(k_hi) <= 0:  # the grid's g, not from its mu (planted), changes sign here
+        return Root(None, None, None, 0)
+    k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
+    mu, delta, shape = modal(k_m)
+    near = min((k for k in seen if k != k_m), key=lambda k: abs(k - k_m))
+    slope = (g_modal(near) - g_modal(k_m)) / (near - k_m)
+    width = max(GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope), 1e-9 * k_m)
+    on_branch = _on_branch(system, c.shape, (mu, shape))
+    k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 1  # the grid's two points, and k_m's followed pair
+    k1 = k0 - g0 / slope
+    for _ in range(20):  # the secant method, confined to the window
+        if not (np.isfinite(k1) and abs(k1 - k_m) <= width and k_lo <= k1 <= k_hi):
+            break
+        omega, g1, vec, mu = on_branch(k1)
+        evaluations += 1
+        if g1 == g0:
+            break
+        k0, g0, step = k1, g1, -g1 * (k1 - k0) / (g1 - g0)
+        if abs(step) < 1e-12 * k_m:  # converging superlinearly, k1 is nearer the root than its next step
+            evaluations += 1
+            if _neutral_here(system, k1, c.shape, mu):
+                return Root(k1, omega, vec, evaluations)
+            break
+        k1 += step
+    return Root(None, None, None, evaluations)
 
 
 def _on_branch(system, ref, last=None, follow=True):
