@@ -12,7 +12,7 @@ required for harmonic motion (:math:`g > 0`: unstable). On a decreasing grid of 
 by their shapes (:mod:`wingaero.tracking`), numbered by their in-vacuo frequency, and every place where one may
 reach :math:`g = 0` is a :class:`Crossing`, refined by :mod:`wingaero.refine`. The grid may also be solved on the
 lowest in-vacuo modes (:func:`modal_sweep`), with the truncation's effect estimated, and trusted only where that
-estimate cannot change a crossing (:func:`decided`).
+estimate cannot change a crossing (:func:`decided`); :func:`modal_branch` gives one of its branches at any k.
 
 The grid's functions (:func:`k_grid`, :func:`k_sweep`, :func:`modal_sweep`) take the ``system`` (a
 :class:`wingaero.flutter.FlutterSystem`) whose matrices they solve.

@@ -8,8 +8,9 @@ A :class:`wingaero.kmethod.Crossing` brackets a place where one branch of the k-
 
 may reach :math:`g = 0`. The branch is followed by its shape (:mod:`wingaero.tracking`) while Brent's method finds
 :math:`g(k) = 0` in the bracket; a hump is maximised first, and a step across which the branch's shape is lost, or a
-pole, is tracked again on a finer grid. :func:`flutter_near` finds a neutral point locally from a nearby one (a
-coarser discretization's, a neighbouring wing's) by the secant method.
+pole, is tracked again on a finer grid. A sign change of a grid on the in-vacuo modes is refined on them first,
+and from there by the secant method on the full discretization (:func:`modal_root`). :func:`flutter_near` finds a
+neutral point locally from a nearby one (a coarser discretization's, a neighbouring wing's) by the secant method.
 
 The functions take the ``system`` (a :class:`wingaero.flutter.FlutterSystem`) whose matrices they solve.
 """
@@ -106,7 +107,7 @@ def modal_root(system, c, grid):
     bracket, whose ends are the grid's points. The full discretization's :math:`g_f` differs from that :math:`g` by
     what the truncation estimate leaves out, which the grid's guard takes to be at most ``GUARD`` times the change
     :math:`|\Delta g|` that :math:`\delta` made (:func:`wingaero.kmethod.decided`; the grid is kept only where it
-    holds). With :math:`g(k_m) = 0` and :math:`g'` the slope of :math:`g`, to first order in :math:`k_f - k_m`,
+    holds; measured below flutter at 0.29 times it at most, book, "Numerical checks"). With :math:`g(k_m) = 0` and :math:`g'` the slope of :math:`g`, to first order in :math:`k_f - k_m`,
 
     .. math::
 
@@ -117,7 +118,8 @@ def modal_root(system, c, grid):
     slope (the secant of Brent's two last points); its second point is off the root by :math:`|k_f - k_m|` times
     the slope's relative error, so it ends in one or two more steps, at the tolerance of :func:`flutter_near`,
     tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem confirms it neutral on
-    the branch of ``c``'s shape (:func:`_neutral_here`), as :func:`k_root` keeps its own.
+    the branch of ``c``'s shape, as :func:`k_root` keeps its own (book, "The flutter search
+    and its guards", a root refined on the modes first).
     """
     (k_lo, k_hi), b = c.bracket, c.branch
     j = np.flatnonzero(grid.k == k_hi)[0]
@@ -137,6 +139,7 @@ def modal_root(system, c, grid):
     mu, delta, shape = modal(k_m)
     near = min((k for k in seen if k != k_m), key=lambda k: abs(k - k_m))
     slope = (g_modal(near) - g_modal(k_m)) / (near - k_m)
+    # w of the docstring, no narrower than the secant's own steps can be resolved (g to ~1e-14)
     width = max(GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope), 1e-9 * k_m)
     on_branch = _on_branch(system, c.shape, (mu, shape))
     k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 1  # the grid's two points, and k_m's followed pair
