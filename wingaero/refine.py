@@ -97,6 +97,11 @@ def crossing_root(system, c, grid=None):
     return replace(root, evaluations=root.evaluations + spent), True
 
 
+#: the relative tolerance of the root on the in-vacuo modes (:func:`modal_root`): it only starts the secant on the
+#: full discretization, which converges from within the truncation's effect on k whatever the start's last digits
+MODAL_RTOL = 1e-6
+
+
 def modal_root(system, c, grid):
     r"""The root of the sign change ``c`` of ``grid`` (a :class:`wingaero.kmethod.ModalGrid`) on the full
     discretization, refined first on the grid's in-vacuo modes: a :class:`Root`, or one not found (with the
@@ -104,21 +109,23 @@ def modal_root(system, c, grid):
 
     Brent's method finds the root :math:`k_m` of the grid's own :math:`g`, from the corrected eigenvalue
     :math:`\mu = \lambda + \delta` of Eq. (eq-truncation) (:func:`wingaero.kmethod.modal_branch`), in the
-    bracket, whose ends are the grid's points. The full discretization's :math:`g_f` differs from that :math:`g` by
-    what the truncation estimate leaves out, which the grid's guard takes to be at most ``GUARD`` times the change
-    :math:`|\Delta g|` that :math:`\delta` made (:func:`wingaero.kmethod.decided`; the grid is kept only where it
-    holds; measured below flutter at 0.29 times it at most, book, "Numerical checks"). With :math:`g(k_m) = 0` and :math:`g'` the slope of :math:`g`, to first order in :math:`k_f - k_m`,
+    bracket, whose ends are the grid's points, to the relative tolerance :data:`MODAL_RTOL`. The full
+    discretization's :math:`g_f` differs from that :math:`g` by what the truncation estimate leaves out, which the
+    grid's guard takes to be at most ``GUARD`` times the change :math:`|\Delta g|` that :math:`\delta` made
+    (:func:`wingaero.kmethod.decided`; the grid is kept only where that holds; measured below flutter at 0.29 times
+    it at most, book, "Numerical checks"). With :math:`g(k_m) = 0` at the modes' exact root and :math:`g'` the
+    slope of :math:`g`, to first order in :math:`k_f - k_m`,
 
     .. math::
 
         |k_f - k_m| = \frac{|g_f(k_m)|}{|g'(k_m)|} \le w = \mathrm{GUARD}\,\frac{|\Delta g(k_m)|}{|g'(k_m)|}.
 
-    So the full root is sought within :math:`w` of :math:`k_m` (and in the bracket), by the secant method on
-    followed eigenpairs started from the modal eigenpair at :math:`k_m`, its first step Newton's with the modal
-    slope (the secant of Brent's two last points); its second point is off the root by :math:`|k_f - k_m|` times
-    the slope's relative error, so it ends in one or two more steps, at the tolerance of :func:`flutter_near`,
-    tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem confirms it neutral on
-    the branch of ``c``'s shape, as :func:`k_root` keeps its own (book, "The flutter search
+    So the full root is sought within :math:`w` plus the tolerance of :math:`k_m` (and in the bracket), by the
+    secant method on followed eigenpairs started from the modal eigenpair at :math:`k_m`, its first step Newton's
+    with the modal slope (the secant of Brent's two last points); its second point is off the root by
+    :math:`|k_f - k_m|` times the slope's relative error, so it ends in one or two more steps, at the tolerance of
+    :func:`flutter_near`, tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem
+    confirms it neutral on the branch of ``c``'s shape, as :func:`k_root` keeps its own (book, "The flutter search
     and its guards", a root refined on the modes first).
     """
     (k_lo, k_hi), b = c.bracket, c.branch
@@ -135,12 +142,12 @@ def modal_root(system, c, grid):
 
     if not g_modal(k_lo) * g_modal(k_hi) <= 0:  # the grid's g, not from its mu (planted), changes sign here
         return Root(None, None, None, 0)
-    k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=1e-10)
+    k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=MODAL_RTOL)
     mu, delta, shape = modal(k_m)
     near = min((k for k in seen if k != k_m), key=lambda k: abs(k - k_m))
     slope = (g_modal(near) - g_modal(k_m)) / (near - k_m)
-    # w of the docstring, no narrower than the secant's own steps can be resolved (g to ~1e-14)
-    width = max(GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope), 1e-9 * k_m)
+    # the window of the docstring, no narrower than the secant's steps can be resolved (g to ~1e-14)
+    width = max(GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope), 1e-9 * k_m) + MODAL_RTOL * k_m
     on_branch = _on_branch(system, c.shape, (mu, shape))
     k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 1  # the grid's two points, and k_m's followed pair
     k1 = k0 - g0 / slope
