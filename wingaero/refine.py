@@ -140,14 +140,13 @@ def modal_root(system, c, grid):
     def g_modal(k):
         return k_branch(modal(k)[0])[1]
 
-    if not g_modal(k_lo) * g_modal(k_hi) <= 0:  # the grid's g, not from its mu (planted), changes sign here
+    if not g_modal(k_lo) * g_modal(k_hi) <= 0:  # the grid's g is its mu's, unless an error was planted in g
         return Root(None, None, None, 0)
     k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=MODAL_RTOL)
     mu, delta, shape = modal(k_m)
     near = min((k for k in seen if k != k_m), key=lambda k: abs(k - k_m))
     slope = (g_modal(near) - g_modal(k_m)) / (near - k_m)
-    # the window of the docstring, no narrower than the secant's steps can be resolved (g to ~1e-14)
-    width = max(GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope), 1e-9 * k_m) + MODAL_RTOL * k_m
+    width = GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope) + MODAL_RTOL * k_m  # the docstring's
     on_branch = _on_branch(system, c.shape, (mu, shape))
     k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 1  # the grid's two points, and k_m's followed pair
     k1 = k0 - g0 / slope
