@@ -125,3 +125,27 @@ def test_the_element_layout_converges_exponentially_with_an_interior_store():
 def test_element_breaks_are_the_stations_of_stores_with_mass():
     stores = (Store(0.7, 10.0), Store(0.3, 5.0), Store(0.3 + 1e-12, 1.0), Store(0.5, 0.0), Store(1.0, 3.0))
     np.testing.assert_array_equal(element_breaks(goland().with_(stores=stores)), [0.0, 0.3, 0.7, 1.0])
+
+
+def test_the_layout_caches_hold_what_each_wing_would_compute():
+    """The condensation's coordinate split, a store's state matrix and the span grid's are cached by layout: read-only,
+    equal to the uncached computation, and another station or another layout is another entry."""
+    from wingaero.galerkin import _coordinate_split, _split, state_matrix_of
+    model = GalerkinModel(plate(30.0), Discretization(8))
+    blocks = tuple((model.block(f).start, model.block(f).stop) for f in ("h", "theta"))
+    cached = _coordinate_split(model.ndof, blocks)
+    fresh = _split(np.hstack([np.eye(model.ndof)[:, a:b] for a, b in blocks]))
+    for c, f in zip(cached, fresh):
+        np.testing.assert_array_equal(c, f)
+        assert not c.flags.writeable
+    bases = tuple(model.bases.items())
+    for eta in (0.3, 0.7):
+        N = model.station_state(eta)
+        np.testing.assert_array_equal(N, state_matrix_of(bases, model.wing.semispan, True, [eta])[0])
+        assert not N.flags.writeable
+    assert not np.array_equal(model.station_state(0.3), model.station_state(0.7))
+    finer = GalerkinModel(plate(30.0), Discretization(10))
+    assert finer.station_state(0.3).shape != model.station_state(0.3).shape
+    q = np.random.default_rng(0).standard_normal(model.ndof)
+    for name, field in model.fields_on_span(q, 11).items():
+        np.testing.assert_array_equal(field, model.fields_at(q, np.linspace(0, 1, 11))[name])

@@ -262,17 +262,10 @@ def _fields(N, q):
 
 
 @functools.lru_cache(maxsize=256)
-def _station_state(bases, semispan, transverse_shear, eta):
-    """The state matrix at one station, read-only, keyed like :func:`_quadrature`."""
-    N = state_matrix_of(bases, semispan, transverse_shear, [eta])[0]
-    N.flags.writeable = False
-    return N
-
-
-@functools.lru_cache(maxsize=16)
-def _uniform_state(bases, semispan, transverse_shear, stations):
-    """The state matrix on ``stations`` equally spaced stations, read-only, keyed like :func:`_quadrature`."""
-    N = state_matrix_of(bases, semispan, transverse_shear, np.linspace(0.0, 1.0, stations))
+def _state_at(bases, semispan, transverse_shear, eta):
+    """The state matrix at the stations ``eta`` (a tuple), read-only, keyed like :func:`_quadrature`: a store's
+    station and the mode names' span grid are the same for every wing of a sweep of one layout."""
+    N = state_matrix_of(bases, semispan, transverse_shear, eta)
     N.flags.writeable = False
     return N
 
@@ -427,8 +420,8 @@ class GalerkinModel:
     def station_state(self, eta):
         """:meth:`state_matrix` at one station ``eta`` (len(STATE), ndof), read-only and cached by layout: a store's
         station is the same for every wing of a sweep that does not move it."""
-        return _station_state(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear,
-                              float(eta))
+        return _state_at(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear,
+                         (float(eta),))[0]
 
     def integral(self, local, weight=None):
         r"""The integral :math:`l \int_0^1 N^T L N \, d\eta` of the matrix ``local`` (:math:`L`) by Gauss quadrature;
@@ -468,8 +461,8 @@ class GalerkinModel:
     def fields_on_span(self, q, stations):
         """:meth:`fields_at` on ``stations`` equally spaced stations from root to tip, the state matrix there
         cached by layout (the mode names of every point of a sweep are read on one grid)."""
-        return _fields(_uniform_state(tuple(self.bases.items()), self.wing.semispan,
-                                      self.wing.section.transverse_shear, stations), q)
+        return _fields(_state_at(tuple(self.bases.items()), self.wing.semispan, self.wing.section.transverse_shear,
+                                 tuple(np.linspace(0.0, 1.0, stations))), q)
 
     def _check_conditioning(self):
         kind, n = self.discretization.basis, self.discretization.terms
@@ -545,7 +538,6 @@ class GalerkinModel:
         and elements of very different lengths keep the matrices well conditioned.
         """
         blocks = tuple((self.block(f).start, self.block(f).stop) for f in ("h", "theta"))
-        massive = [np.eye(self.ndof)[:, slice(*b)] for b in blocks]
         Nf = []
         if self.wing.section.transverse_shear:
             # a store on a swept wing gives f2 the pitch inertia m (E_p^2 + K_p^2) sin^2(Lambda);
@@ -558,6 +550,7 @@ class GalerkinModel:
                 if inertia * s**2 > 1e-10 * wing_pitch:
                     Nf.append(self.station_state(store.position)[IDX["f2"]])
         if Nf:
+            massive = [np.eye(self.ndof)[:, start:stop] for start, stop in blocks]
             Y, Z = _split(np.hstack(massive + [np.linalg.qr(np.array(Nf).T)[0]]))
         else:  # the coordinate blocks alone: the same for every wing of this layout
             Y, Z = _coordinate_split(self.ndof, blocks)
