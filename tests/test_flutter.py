@@ -39,8 +39,8 @@ def test_k_method_and_pk_agree(goland_system):
 
 @pytest.mark.parametrize("off", [1e-3, -1e-2])
 def test_pk_check_started_off_the_root_iterates_to_it(goland_system, off):
-    """From the k-method's point the p-k root is one Newton step away (measured 4e-13 on a ply sweep); started
-    off it, the check iterates and finds the same root."""
+    """From the k-method's point the p-k root is one Newton step away; started off it, the check iterates and finds
+    the same root."""
     r = goland_system.flutter(max_speed=400.0)
     shape = goland_system.neutral_shape(r)
     speed, omega = goland_system.pk_flutter(r.speed * (1 + off), r.angular_frequency, shape)
@@ -99,6 +99,18 @@ def test_pk_check_off_the_k_method_branch_falls_back_to_two_tracks(goland_system
     two = goland_system.pk_flutter(r.speed, r.angular_frequency * (1 + 1e-5), shape)
     assert len(speeds) == 3 and speeds[2] == pytest.approx(r.speed * (1 + pk.TRACK_STEP), rel=1e-15)
     assert one == pytest.approx(two, rel=1e-10)
+
+
+def test_a_root_too_sensitive_for_the_linearisation_falls_back_to_two_tracks(goland_system, monkeypatch):
+    """Where the root's derivative says it would move by more than ONE_BRANCH over TRACK_STEP (towards a
+    coalescence) the Newton step is refused though the track landed on the k-method's root: two tracks decide."""
+    r = goland_system.flutter(400.0, pk_check=False)
+    shape = goland_system.neutral_shape(r)
+    derivative = pk.root_derivative
+    monkeypatch.setattr(pk, "root_derivative", lambda system, speed, p, a: derivative(system, speed, p, a) * 1e4)
+    speeds = _counted_tracks(monkeypatch)
+    goland_system.pk_flutter(r.speed, r.angular_frequency, shape)
+    assert len(speeds) >= 2 and speeds[1] == pytest.approx(r.speed * (1 + pk.TRACK_STEP), rel=1e-15)
 
 
 def test_pk_damping_changes_sign_at_the_flutter_speed(goland_system):

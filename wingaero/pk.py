@@ -171,6 +171,10 @@ TRACK_STEP = 1e-4
 #: how far apart (relative) the roots of the two tracks may lie for them to have followed one branch: a step of
 #: :data:`TRACK_STEP` moves a branch's root by about that much
 ONE_BRANCH = 1e-3
+#: how near the one track's root must land to the k-method's, :math:`|P - i\omega_k| / \omega_k`, and its shape to the
+#: k-method's, 1 - MAC, for the Newton step to decide the check (:func:`newton_check`): on the same matrices both are
+#: at the root finding's tolerance
+ON_ROOT = 1e-6
 
 
 def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
@@ -191,8 +195,8 @@ def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
     \delta^{-1/2}` and :math:`V |g''/g'| \approx V / (2\delta)`) and where the consistency has no unique fixed
     point, the two places where the linearisation's range could shrink to the step. The track itself cannot
     change branch between two speeds, as the second track could; instead it is asked to have landed on the
-    k-method's root, :math:`|P - i\omega_k| \le 10^{-6} \omega_k` with its shape matching the k-method's,
-    :math:`1 - \mathrm{MAC} \le 10^{-6}` (shapes within :data:`ONE_BRANCH` of each other): on the same matrices
+    k-method's root, :math:`|P - i\omega_k| \le` :data:`ON_ROOT` :math:`\omega_k` with its shape matching the k-method's,
+    :math:`1 - \mathrm{MAC} \le` :data:`ON_ROOT`: on the same matrices
     that root is :math:`i\omega_k` itself, to the root finding's tolerance.
     """
     dp = root_derivative(system, speed, p, shape)
@@ -200,7 +204,7 @@ def newton_check(system, speed, omega, vec, p, shape, tol=1e-10):
         return None
     g, dg = 2 * p.real / p.imag, 2 * (dp.real * p.imag - p.real * dp.imag) / p.imag ** 2
     step = -g / dg if dg != 0 else np.inf
-    on_branch = (abs(p - 1j * omega) <= 1e-6 * omega and mac(vec[:, None], shape[:, None])[0, 0] >= 1 - 1e-6
+    on_branch = (abs(p - 1j * omega) <= ON_ROOT * omega and mac(vec[:, None], shape[:, None])[0, 0] >= 1 - ON_ROOT
                  and abs(dp) * TRACK_STEP * speed <= ONE_BRANCH * abs(p))
     if not (on_branch and abs(step) <= tol * speed):
         return None
