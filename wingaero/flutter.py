@@ -106,8 +106,9 @@ class FlutterSystem:
         Every branch is stable as V -> 0, so the lowest-speed neutral point (g = 0)
         of any branch is the onset of flutter, whichever way g and V run there (near
         flutter V(k) often turns back, so the sign of dg/dV along a k-branch is no
-        guide). Crossings on the k-grid are refined by Brent's method on the full
-        discretization; interior maxima of g just below zero are maximised first so that
+        guide). Crossings on the k-grid are refined on the full discretization, by Brent's method, or
+        (a sign change of the grid on the in-vacuo modes) from the modes' root by the secant method
+        (:func:`wingaero.refine.modal_root`); interior maxima of g just below zero are maximised first so that
         a hump mode unstable only between two grid points is caught. ``branch`` (1-based):
         the onset of that branch alone.
 

@@ -28,7 +28,7 @@ from .tracking import best_match, confirms, mac, track
 class Root:
     """A neutral point g = 0 of one branch refined in a bracket: reduced frequency ``k``, circular frequency
     ``omega`` [rad/s] and eigenvector ``shape``, or ``k`` None when the branch has none there; ``evaluations``:
-    eigenproblems (whole or followed) spent."""
+    eigenproblems (whole or followed, on the full discretization or on its in-vacuo modes) spent."""
 
     k: object
     omega: object
@@ -122,7 +122,8 @@ def modal_root(system, c, grid):
 
     So the full root is sought within :math:`w` plus the tolerance of :math:`k_m` (and in the bracket), by the
     secant method on followed eigenpairs started from the modal eigenpair at :math:`k_m`, its first step Newton's
-    with the modal slope (the secant of Brent's two last points); its second point is off the root by
+    with the modal slope (the secant between :math:`k_m` and the nearest point evaluated on the modes, the
+    grid's or Brent's); its second point is off the root by
     :math:`|k_f - k_m|` times the slope's relative error, so it ends in one or two more steps, at the tolerance of
     :func:`flutter_near`, tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem
     confirms it neutral on the branch of ``c``'s shape, as :func:`k_root` keeps its own (book, "The flutter search
@@ -140,15 +141,21 @@ def modal_root(system, c, grid):
     def g_modal(k):
         return k_branch(modal(k)[0])[1]
 
-    if not g_modal(k_lo) * g_modal(k_hi) <= 0:  # the grid's g is its mu's, unless an error was planted in g
+    # the ends are the grid's own mu, whose g changes sign there; this guards Brent's method against a grid whose g
+    # and mu disagree (only a test plants one)
+    if not g_modal(k_lo) * g_modal(k_hi) <= 0:
         return Root(None, None, None, 0)
-    k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=MODAL_RTOL)
+    try:
+        k_m = scipy.optimize.brentq(g_modal, k_lo, k_hi, xtol=1e-12, rtol=MODAL_RTOL)
+    except (RuntimeError, np.linalg.LinAlgError):  # no convergence, or a defective eigenbasis on the modes
+        return Root(None, None, None, len(seen) - 2)
     mu, delta, shape = modal(k_m)
     near = min((k for k in seen if k != k_m), key=lambda k: abs(k - k_m))
     slope = (g_modal(near) - g_modal(k_m)) / (near - k_m)
     width = GUARD * abs(g_modal(k_m) - k_branch(mu - delta)[1]) / abs(slope) + MODAL_RTOL * k_m  # the docstring's
     on_branch = _on_branch(system, c.shape, (mu, shape))
-    k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 1  # the grid's two points, and k_m's followed pair
+    # the eigenproblems spent: the evaluations on the modes (the grid's two points cost nothing) and k_m's full one
+    k0, g0, evaluations = k_m, on_branch(k_m)[1], len(seen) - 2 + 1
     k1 = k0 - g0 / slope
     for _ in range(20):  # the secant method, confined to the window
         if not (np.isfinite(k1) and abs(k1 - k_m) <= width and k_lo <= k1 <= k_hi):
