@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wingaero.aerodynamics import Flow
-from wingaero.convergence import MAX_JUMP, STEP, Level, certified_analysis, certify, relative_change
+from wingaero.convergence import MAX_JUMP, START_TERMS, STEP, Level, certified_analysis, certify, relative_change
 from wingaero.exact import ExactWing
 from wingaero.galerkin import Discretization
 from wingaero.results import Divergence, FlutterPoint
@@ -81,7 +81,7 @@ class TestCertify:
         assert r.natural_frequencies[0] == 1.0 + 2.0**-10 and r.discretization.terms == 10 and not r.converged
         assert r.error.natural_frequencies[0] == pytest.approx(0.75 * 2.0**-10 / (1 + 2.0**-12), rel=1e-12)
 
-    @pytest.mark.parametrize("change, asked", [(4e-6, []), (1e-5, [12])])
+    @pytest.mark.parametrize("change, asked", [(4e-6, []), (1e-5, [START_TERMS + 2 * STEP])])
     def test_the_rate_is_asked_only_of_a_level_far_from_the_target(self, change, asked):
         """A failed estimate within NEAR of the tolerance takes one step without the second estimate (to four
         more terms) that predicts more; farther, the second estimate is made."""
@@ -99,7 +99,8 @@ class TestCertify:
         assert rates == asked
         # near: one step; far: the rate (a halving a step) predicts the most steps one prediction skips
         assert r.converged and r.certificate == "two discretizations"
-        assert calls == [8, 8 + STEP * min(4, MAX_JUMP) if asked else 10]  # a halving a step asks for 4
+        # a halving a step asks for 4 steps
+        assert calls == [START_TERMS, START_TERMS + STEP * (min(4, MAX_JUMP) if asked else 1)]
 
     def test_a_result_found_at_one_level_only_keeps_refining(self):
         def f(disc, coarser):

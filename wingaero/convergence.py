@@ -40,18 +40,14 @@ QUANTITIES = ("frequencies", "divergence", "flutter")
 #: "Numerical checks", where its ratio to the true change is measured on the audit sets)
 ESTIMATE_GUARD = 3.0
 #: a failed level whose every finite guarded error is within NEAR times the tolerance takes one step of STEP terms
-#: without the rate (a second estimate, to 2 STEP more terms) to predict more: on the audit sets, of the levels whose
-#: true change to STEP more terms lay between the target (tolerance / ESTIMATE_GUARD) and ten times it, the next
-#: level's change was within the target for 607 of 611 flutter speeds, 590 of 592 flutter frequencies, 231 of 232
-#: divergence speeds and 6372 of 6396 natural frequencies (the rest take one more level, the result certified alike)
+#: without the rate (a second estimate, to 2 STEP more terms) to predict more: one step then almost always does (on
+#: the audit sets, for 99 % of such levels; benchmarks/README.md), and the rest take one more level, certified alike
 NEAR = 10.0
 #: the most steps of STEP terms one prediction skips (:func:`predicted_steps`): a poorly resolved level's rate is
 #: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots.
 #: Overshooting costs a little more per level, stopping short a whole level and its estimates: on samples of the
-#: three audit sets (60 paper wings, 37 plates, 60 calibration wings, certified from START_TERMS) a cap of 2, 3, 4
-#: and 5 steps solved 168, 138, 123, 123 levels of the paper wings (111, 97, 79, 79 of the plates; 171, 151, 129, 129
-#: of the calibration's) with 249, 198, 180, 180 estimates (170, 140, 111, 111; 249, 203, 176, 176): beyond 4 no
-#: level is saved and each overshoots further
+#: audit sets a cap of 4 solved a quarter fewer levels and estimates than 2, and a larger cap none fewer
+#: (benchmarks/README.md)
 MAX_JUMP = 4
 
 
@@ -245,17 +241,16 @@ def continued(discretization, previous):
     """Where the refinement of a wing near an already certified one starts (continuation along a sweep).
 
     ``previous``: the :class:`wingaero.results.CertifiedAnalysis` of a neighbouring wing (None: none). The
-    refinement starts at the discretization reported there, the one this wing most likely needs, when an
-    estimate could have certified it: when its own estimate did, and when two solved discretizations did
-    because the coarser one's estimate was too large (the finer one is then where that estimate pointed).
-    It starts ``STEP`` terms below it when only two solved discretizations can certify that wing's results: a
-    flutter point absent below the limit (never accepted on one level), the paper's single polynomial (no
-    estimate); there the coarser of the two is what this wing's pair most likely starts from, and without the
-    step down a run of such wings would climb ``STEP`` terms a wing. Never below ``discretization`` (default
+    refinement starts at the discretization reported there, the one this wing most likely needs, unless that
+    wing's results can only be certified by two solved discretizations: a flutter point absent below the limit
+    (never accepted on one level) and the paper's single polynomial (no estimate). There it starts ``STEP`` terms
+    below, the coarser of the pair, where this wing's pair most likely starts; without the step down a run of such
+    wings would climb ``STEP`` terms a wing. (Elsewhere a two-level certificate comes from an estimate that failed,
+    and the finer level reported is where the estimates pointed.) Never below ``discretization`` (default
     ``START_TERMS`` terms, the element layout); from ``discretization`` itself when ``previous`` did not
     converge (its level says nothing of what this wing needs). The result is certified as any other
-    (:func:`certify`). It is never coarser than ``previous`` and may be finer than a refinement from
-    ``START_TERMS`` would have stopped at; along a block of a sweep the levels can only rise.
+    (:func:`certify`). It may be finer than a refinement from ``START_TERMS`` would have stopped at; along a block
+    of a sweep the levels rise, and fall by ``STEP`` only after such a two-level-only neighbour.
 
     Returns
     -------
@@ -266,8 +261,7 @@ def continued(discretization, previous):
         return disc
     pair_only = (previous.discretization.elements == "single"
                  or previous.flutter is not None and not previous.flutter.found)
-    below = STEP if previous.certificate != "estimate" and pair_only else 0
-    return disc.with_terms(max(disc.terms, previous.discretization.terms - below))
+    return disc.with_terms(max(disc.terms, previous.discretization.terms - (STEP if pair_only else 0)))
 
 
 #: consecutive grid points (of a sweep in C order, so a block may wrap to the next row; of a study along one curve) one
