@@ -113,19 +113,21 @@ def modal_root(system, c, grid):
     discretization's :math:`g_f` differs from that :math:`g` by what the truncation estimate leaves out, which the
     grid's guard takes to be at most ``GUARD`` times the change :math:`|\Delta g|` that :math:`\delta` made
     (:func:`wingaero.kmethod.decided`; the grid is kept only where that holds; measured below flutter at 0.29 times
-    it at most, book, "Numerical checks"). With :math:`g(k_m) = 0` at the modes' exact root and :math:`g'` the
-    slope of :math:`g`, to first order in :math:`k_f - k_m`,
+    it at most, book, "Numerical checks"). With :math:`g(k_m) = 0` at the modes' exact root, :math:`s` the chord
+    slope of :math:`g` from :math:`k_m` to the nearest point evaluated on the modes (the grid's or Brent's) and
+    :math:`g_f' \approx s`, to first order in :math:`k_f - k_m`
 
     .. math::
 
-        |k_f - k_m| = \frac{|g_f(k_m)|}{|g'(k_m)|} \le w = \mathrm{GUARD}\,\frac{|\Delta g(k_m)|}{|g'(k_m)|}.
+        |k_f - k_m| \approx \frac{|g_f(k_m)|}{|s|}, \qquad w = \mathrm{GUARD}\,\frac{|\Delta g(k_m)|}{|s|}.
 
     So the full root is sought within :math:`w` plus the tolerance of :math:`k_m` (and in the bracket), by the
     secant method on followed eigenpairs started from the modal eigenpair at :math:`k_m`, its first step Newton's
-    with the modal slope (the secant between :math:`k_m` and the nearest point evaluated on the modes, the
-    grid's or Brent's); its second point is off the root by
-    :math:`|k_f - k_m|` times the slope's relative error, so it ends in one or two more steps, at the tolerance of
-    :func:`flutter_near`, tighter than Brent's in :func:`k_root`. The root is kept only where the whole eigenproblem
+    with the slope :math:`s`, which lands within :math:`w` exactly when :math:`|g_f(k_m)| \le` ``GUARD``
+    :math:`|\Delta g(k_m)|`: the window tests at :math:`k_m` what the guard assumed at the grid's points (a test,
+    not a bound). Its second point is off the root by :math:`|k_f - k_m|` times the slope's relative error, so a
+    few more steps end it, at the tolerance of :func:`flutter_near`, tighter than Brent's in :func:`k_root`. The
+    root is kept only where the whole eigenproblem
     confirms it neutral on the branch of ``c``'s shape, as :func:`k_root` keeps its own (book, "The flutter search
     and its guards", a root refined on the modes first).
     """
