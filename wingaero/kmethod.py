@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .tracking import assignment_margins, track
+from .tracking import assignment_margins, mac, track
 
 
 @dataclass(frozen=True)
@@ -209,7 +209,7 @@ def modal_branch(system, k, ref, modes):
     W = system.aero.k_weights(np.array([k]))
     lam, V = np.linalg.eig(_modal_matrix(system, W, modes))
     shapes = system.vacuum_shapes[:, :modes] @ V[0]
-    i = np.argmax(np.abs(ref.conj() @ shapes) / np.linalg.norm(shapes, axis=0))
+    i = np.argmax(mac(ref[:, None], shapes)[0])  # the branch by the tracking's own rule
     xh = np.linalg.inv(V[0])[i]
     delta = _truncation(system, W, lam[:, i:i + 1], V[:, :, i:i + 1], xh[None, None, :])[0, 0]
     return lam[0, i] + delta, delta, shapes[:, i] / np.linalg.norm(shapes[:, i])
