@@ -64,6 +64,7 @@ class FlutterSystem:
         self.cos = np.cos(wing.sweep_rad)
         #: K^-1 M on the in-vacuo modes (K-normalised), 1/omega_i^2 [s²]
         self.modal_flexibility = 1 / w2
+        self._whole = None  # (k, eigenpairs): the last whole eigenproblem at a single k (k_eigen)
 
     @cached_property
     def modal_term_matrices(self):
@@ -79,8 +80,18 @@ class FlutterSystem:
         return self._Kinv_M + (self.aero.k_weights(k) @ self._Kinv_A).reshape(k.shape + (n, n))
 
     def k_eigen(self, k):
-        r"""Eigenvalues :math:`\mu` (..., n) and vectors (..., n, n) of :math:`K^{-1} (M + A(k))`."""
-        return np.linalg.eig(self.k_matrix(k))
+        r"""Eigenvalues :math:`\mu` (..., n) and vectors (..., n, n) of :math:`K^{-1} (M + A(k))`, read-only. At a single
+        k the last whole eigenproblem solved is kept: the flutter point's is asked for again, for its shape and the
+        p-k check, after its confirmation."""
+        k = np.asarray(k, float)
+        if k.ndim:
+            return np.linalg.eig(self.k_matrix(k))
+        if self._whole is None or self._whole[0] != float(k):
+            pairs = np.linalg.eig(self.k_matrix(k))
+            for a in pairs:
+                a.flags.writeable = False
+            self._whole = float(k), pairs
+        return self._whole[1]
 
     def pk_matrix(self, speed, k):
         """The p-k matrix of :func:`wingaero.pk.pk_matrix` at ``speed`` [m/s], stacked over ``k``."""

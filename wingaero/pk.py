@@ -91,7 +91,7 @@ def pk_track(system, speed, omega, ref, tol=1e-10, iterations=40, follow=True):
             break
     if follow:
         C = system.pk_matrix(speed, np.array([k for k, _, _ in last]))
-        if not all(confirms(C[i], r, lam) for i, (_, r, lam) in enumerate(last)):
+        if not all(confirms(np.linalg.eig(C[i]), r, lam) for i, (_, r, lam) in enumerate(last)):
             return pk_track(system, speed, *start, tol, iterations, follow=False)
     return p_sel, ref
 

@@ -196,7 +196,7 @@ JUMP_G = 1e-6
 
 def _neutral_here(system, k, ref, mu):
     """Whether the followed ``mu`` at ``k`` is the whole eigenproblem's branch and neutral there."""
-    return confirms(system.k_matrix(k), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
+    return confirms(system.k_eigen(np.array(k)), ref, mu) and abs(mu.imag / mu.real) <= 1e-8
 
 
 def k_root(system, k_lo, k_hi, ref, last=None, follow=True):

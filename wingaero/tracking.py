@@ -123,11 +123,19 @@ def follow(C, mu, x, iterations=10):
     return None
 
 
-def confirms(C, ref, mu):
-    """Whether ``mu`` is the eigenvalue of ``C`` whose shape best matches ``ref``: what solving the whole
-    eigenproblem picks."""
-    best = best_match(C, ref)[0]
+def confirms(pairs, ref, mu):
+    """Whether ``mu`` is the eigenvalue whose shape best matches ``ref`` among the whole eigenproblem's ``pairs``
+    (eigenvalues, vectors): what solving the whole eigenproblem picks."""
+    best = best_of(pairs, ref)[0]
     return abs(mu - best) <= 1e-8 * abs(best)
+
+
+def best_of(pairs, ref):
+    """The eigenpair (mu, unit shape) of the whole eigenproblem's ``pairs`` (eigenvalues, vectors) whose shape best
+    matches ``ref``."""
+    mu, vec = pairs
+    i = np.argmax(mac(ref[:, None], vec)[0])
+    return mu[i], vec[:, i]
 
 
 def best_match(C, ref, last=None):
@@ -135,7 +143,5 @@ def best_match(C, ref, last=None):
     when given and still matching by :data:`FOLLOW_MAC`, else the best of all eigenpairs."""
     pair = None if last is None else follow(C, *last)
     if pair is None or mac(ref[:, None], pair[1][:, None])[0, 0] < FOLLOW_MAC:
-        mu, vec = np.linalg.eig(C)
-        i = np.argmax(mac(ref[:, None], vec)[0])
-        pair = mu[i], vec[:, i]
+        pair = best_of(np.linalg.eig(C), ref)
     return pair
