@@ -275,3 +275,17 @@ def test_a_sign_change_from_two_branches_swapped_in_one_step_is_tracked_again_wi
     dense = system.flutter(case.max_speed, points=400, pk_check=False, search="full")
     assert dense.mode == 3
     _both_searches_give(system, case.max_speed, dense, pk=False)
+
+
+def test_the_whole_eigenproblem_kept_at_one_k_is_the_one_solved_there(goland_system):
+    """k_eigen keeps the last single-k eigenproblem: read-only, bit for bit what solving it gives, and solved again at
+    another k (a key that ignored k would return the flutter point's pairs everywhere)."""
+    k = 0.467
+    mu, vec = goland_system.k_eigen(np.array(k))
+    fresh_mu, fresh_vec = np.linalg.eig(goland_system.k_matrix(k))
+    assert np.array_equal(mu, fresh_mu) and np.array_equal(vec, fresh_vec)
+    assert goland_system.k_eigen(k)[0] is mu  # asked again: not solved again
+    assert not mu.flags.writeable and not vec.flags.writeable
+    other = goland_system.k_eigen(np.array(0.5))[0]
+    assert np.array_equal(other, np.linalg.eig(goland_system.k_matrix(0.5))[0])
+    assert not np.allclose(np.sort_complex(other), np.sort_complex(mu))
