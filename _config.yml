@@ -23,6 +23,9 @@ html:
   use_issues_button: false
   home_page_in_navbar: true
 
+latex:
+  use_jupyterbook_latex: false   # the book is built as HTML only
+
 launch_buttons:
   notebook_interface: classic
   binderhub_url: ""
@@ -31,6 +34,7 @@ launch_buttons:
 sphinx:
   local_extensions:
     stale_pages: book/_ext        # re-reads (re-executes) a page when its source, wingaero/, data/ or the lock changed
+    cores: book/_ext              # reads (executes) the pages on every core: jupyter-book 1 passes Sphinx no -j
   extra_extensions:
     - sphinx-mathjax-offline
     - sphinx.ext.autodoc          # the API reference (book/20-api.md) from the package's docstrings

@@ -257,3 +257,48 @@ def test_the_fast_mode_never_writes_over_the_committed_files(monkeypatch, tmp_pa
     assert directory_of() == tmp_path
     monkeypatch.setenv("WINGAERO_FAST", "0")
     assert directory_of() == tmp_path and directory_of(fast=True) == tmp_path
+
+
+@pytest.fixture
+def counted_study(monkeypatch, tmp_path):
+    """A registered study that counts its runs (the name of a real one, so that load_committed knows it), slow enough
+    for a second caller to arrive while it runs; the data directory a temporary one."""
+    from wingaero import reproduce
+    runs = []
+
+    def study(fast=False, engine=None):
+        runs.append(fast)
+        import time
+        time.sleep(0.3)
+        return small()
+    monkeypatch.setitem(reproduce.STUDIES, "fig03_warping", study)
+    monkeypatch.setenv("WINGAERO_DATA", str(tmp_path))
+    monkeypatch.setenv("WINGAERO_FAST", "0")
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    return runs
+
+
+def test_a_book_build_computes_each_dataset_once_whoever_asks(counted_study, monkeypatch, tmp_path):
+    """Pages read in parallel ask for a dataset in any order: under one build name it is computed once, a page
+    asking while it is computed waits and reads the file; another build, or none, computes it again."""
+    import threading
+    from wingaero import reproduce
+    monkeypatch.setenv(reproduce.BUILD, "first")
+    callers = [threading.Thread(target=reproduce.generate, args=("fig03_warping",)) for _ in range(3)]
+    for t in callers:
+        t.start()
+    for t in callers:
+        t.join()
+    reproduce.load("fig03_warping")
+    assert len(counted_study) == 1
+    monkeypatch.setenv(reproduce.BUILD, "second")
+    reproduce.load("fig03_warping")  # the file exists, but this build has not computed it: its pages show its own
+    assert len(counted_study) == 2
+    monkeypatch.delenv(reproduce.BUILD)
+    reproduce.generate("fig03_warping")
+    reproduce.generate("fig03_warping")
+    assert len(counted_study) == 4
+    reproduce.load("fig03_warping")  # outside a build an existing file is read
+    assert len(counted_study) == 4
+    assert not any(p.suffix in (".lock", ".done") for p in tmp_path.iterdir())  # no marker beside the datasets

@@ -4,10 +4,14 @@ Each dataset is computed by its function in :mod:`wingaero.studies` and compared
 there: a file whose values agree within the regression gate is kept as it was, another is
 rewritten atomically; one line says which.
 """
+import contextlib
+import fcntl
+import hashlib
 import io
 import os
 from pathlib import Path
 import sys
+import tempfile
 import time
 
 from . import datasets
@@ -21,6 +25,11 @@ READ_AS_COMMITTED = {
     "shear_thickness": "the thickness study takes minutes and is read by chapters before the one that discusses it",
     "certificate_audit": "the audit solves every refinement level of some 2500 wings, minutes on two cores",
 }
+
+
+#: the environment variable that names a running book build (set by the build's ``cores`` extension): its pages, read in
+#: parallel, compute each dataset once, whichever asks first, while the others wait for it and read its file
+BUILD = "WINGAERO_BUILD"
 
 
 def fast_mode():
@@ -60,7 +69,9 @@ def generate(name, fast=None, engine=None, directory=None):
     """Compute a dataset, update its file in the data directory and return it.
 
     The file is rewritten only when the computed values changed beyond the regression gate
-    (:func:`wingaero.datasets.update`); one line on the terminal says what became of it.
+    (:func:`wingaero.datasets.update`); one line on the terminal says what became of it. Inside a book build
+    (:data:`BUILD`) a dataset is computed once: a page asking for it again, or while another page computes it,
+    gets the file that computation left.
 
     Parameters
     ----------
@@ -85,16 +96,40 @@ def generate(name, fast=None, engine=None, directory=None):
     """
     if name not in STUDIES:
         raise ValueError(f"dataset: must be one of {', '.join(STUDIES)} (got {name!r})")
-    start = time.perf_counter()
     fast = fast_mode() if fast is None else fast
-    ds = STUDIES[name](fast=fast, engine=engine)
-    seconds = time.perf_counter() - start
-    _tell(f"{datasets.update(ds, name, directory_of(directory, fast))}; computed in {seconds:.1f} s")
+    folder = directory_of(directory, fast)
+    with _once_a_build(name, folder) as done:
+        if done is not None and done.exists():  # another page of this build computed it
+            return datasets.read(name, folder)
+        start = time.perf_counter()
+        ds = STUDIES[name](fast=fast, engine=engine)
+        seconds = time.perf_counter() - start
+        _tell(f"{datasets.update(ds, name, folder)}; computed in {seconds:.1f} s")
+        if done is not None:
+            done.touch()
     return ds
 
 
+@contextlib.contextmanager
+def _once_a_build(name, folder):
+    """Inside a book build (:data:`BUILD`): the marker of dataset ``name`` of ``folder`` having been computed by this
+    build, a lock on it held meanwhile, so that a page asking for it while another computes it waits. Outside: None.
+    The markers live in a temporary folder of the build's own, never beside the datasets."""
+    build = os.environ.get(BUILD)
+    if not build:
+        yield None
+        return
+    marks = Path(tempfile.gettempdir()) / f"wingaero-build-{build}"
+    marks.mkdir(exist_ok=True)
+    stem = f"{hashlib.sha256(str(folder.resolve()).encode()).hexdigest()[:16]}-{name}"
+    with open(marks / f"{stem}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        yield marks / f"{stem}.done"
+
+
 def load(name, directory=None):
-    """A dataset from the data directory, generated first if it is not there.
+    """A dataset from the data directory, generated first if it is not there; inside a book build (:data:`BUILD`)
+    generated once by the build whatever the file holds, except those of :data:`READ_AS_COMMITTED`.
 
     Parameters
     ----------
@@ -109,7 +144,10 @@ def load(name, directory=None):
         The dataset.
     """
     directory = directory_of(directory)
-    if (directory / f"{name}.nc").exists():
+    # in a build every page shows the datasets as this build computed them, whichever page asks first: reading
+    # a file another page has yet to recompute would show its committed values (the slow ones are read as committed)
+    computed_here = os.environ.get(BUILD) and name not in READ_AS_COMMITTED
+    if (directory / f"{name}.nc").exists() and not computed_here:
         return datasets.read(name, directory)
     return generate(name, directory=directory)
 

@@ -192,4 +192,4 @@ def setup(app):
     for handler in logging.getLogger("sphinx").handlers:
         handler.addFilter(_MystNbExecutionLines())
     _encrypt_kernel_transport()
-    return {"version": "1", "parallel_read_safe": False, "parallel_write_safe": True}
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
