@@ -261,8 +261,9 @@ def test_the_fast_mode_never_writes_over_the_committed_files(monkeypatch, tmp_pa
 
 @pytest.fixture
 def counted_study(monkeypatch, tmp_path):
-    """A registered study that counts its runs (the name of a real one, so that load_committed knows it), slow enough
-    for a second caller to arrive while it runs; the data directory a temporary one."""
+    """Registered studies that count their runs (names of real ones, so that load_committed knows them: one of them
+    read as committed), slow enough for a second caller to arrive while one runs; the data directory a temporary
+    one, and the temporary folder too (where a build keeps its markers)."""
     from wingaero import reproduce
     runs = []
 
@@ -271,34 +272,58 @@ def counted_study(monkeypatch, tmp_path):
         import time
         time.sleep(0.3)
         return small()
-    monkeypatch.setitem(reproduce.STUDIES, "fig03_warping", study)
+    for name in ("fig03_warping", "calibration"):
+        monkeypatch.setitem(reproduce.STUDIES, name, study)
     monkeypatch.setenv("WINGAERO_DATA", str(tmp_path))
     monkeypatch.setenv("WINGAERO_FAST", "0")
-    monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
+    monkeypatch.delenv(reproduce.BUILD, raising=False)
+    monkeypatch.delenv(reproduce.EVERY_PAGE, raising=False)
     (tmp_path / "tmp").mkdir()
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
     return runs
 
 
 def test_a_book_build_computes_each_dataset_once_whoever_asks(counted_study, monkeypatch, tmp_path):
     """Pages read in parallel ask for a dataset in any order: under one build name it is computed once, a page
     asking while it is computed waits and reads the file; another build, or none, computes it again."""
-    import threading
+    from concurrent.futures import ThreadPoolExecutor
     from wingaero import reproduce
     monkeypatch.setenv(reproduce.BUILD, "first")
-    callers = [threading.Thread(target=reproduce.generate, args=("fig03_warping",)) for _ in range(3)]
-    for t in callers:
-        t.start()
-    for t in callers:
-        t.join()
+    with ThreadPoolExecutor(3) as pool:  # each thread opens the lock file itself, as another process would
+        for result in [pool.submit(reproduce.generate, "fig03_warping") for _ in range(3)]:
+            result.result()
+    assert len(counted_study) == 1
     reproduce.load("fig03_warping")
     assert len(counted_study) == 1
     monkeypatch.setenv(reproduce.BUILD, "second")
-    reproduce.load("fig03_warping")  # the file exists, but this build has not computed it: its pages show its own
+    reproduce.load("fig03_warping")  # a build of some pages reads the file
+    assert len(counted_study) == 1
+    monkeypatch.setenv(reproduce.EVERY_PAGE, "1")
+    reproduce.load("fig03_warping")  # a build of every page shows the dataset as it computes it
+    reproduce.load("fig03_warping")
+    assert len(counted_study) == 2
+    datasets.write(small(), "calibration", tmp_path)
+    reproduce.load("calibration")  # but reads the slow ones as committed
     assert len(counted_study) == 2
     monkeypatch.delenv(reproduce.BUILD)
+    monkeypatch.delenv(reproduce.EVERY_PAGE)
     reproduce.generate("fig03_warping")
     reproduce.generate("fig03_warping")
-    assert len(counted_study) == 4
-    reproduce.load("fig03_warping")  # outside a build an existing file is read
     assert len(counted_study) == 4
     assert not any(p.suffix in (".lock", ".done") for p in tmp_path.iterdir())  # no marker beside the datasets
+
+
+def test_a_dataset_that_failed_in_a_build_is_computed_again(counted_study, monkeypatch):
+    """A study that raised leaves no marker and releases its lock: the next page that asks computes it."""
+    from wingaero import reproduce
+    monkeypatch.setenv(reproduce.BUILD, "failing")
+    good = reproduce.STUDIES["fig03_warping"]
+
+    def broken(fast=False, engine=None):
+        raise RuntimeError("a study that fails")
+    monkeypatch.setitem(reproduce.STUDIES, "fig03_warping", broken)
+    with pytest.raises(RuntimeError):
+        reproduce.generate("fig03_warping")
+    monkeypatch.setitem(reproduce.STUDIES, "fig03_warping", good)
+    reproduce.generate("fig03_warping")
+    assert len(counted_study) == 1

@@ -3,6 +3,7 @@ changed, and only then. A tiny Sphinx project with the same extension and myst-n
 printing a number from a module beside it. And ``make chapter`` (book/_ext/chapter.py) refuses a name
 that is not a chapter, listing the chapters."""
 import importlib.util
+import os
 from pathlib import Path
 import subprocess
 import sys
@@ -110,3 +111,41 @@ def test_make_chapter_lists_the_chapters_for_an_unknown_name():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     chapters = [toc["root"], *(c["file"] for part in toc["parts"] for c in part["chapters"])]
     assert "99-nothing" in line and all(c.removeprefix("book/") in line for c in chapters)
+
+
+def _cores():
+    spec = importlib.util.spec_from_file_location("cores", ROOT / "book" / "_ext" / "cores.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_read_jobs_must_be_a_whole_number_of_pages_and_sets_sphinx_parallel():
+    from types import SimpleNamespace
+    from sphinx.errors import ConfigError
+    cores = _cores()
+    app = SimpleNamespace(parallel=1)
+    cores._read_jobs(app, SimpleNamespace(read_jobs=2))
+    assert app.parallel == 2
+    for bad in (0, -1, 1.5, "2", True):
+        with pytest.raises(ConfigError, match="read_jobs"):
+            cores._read_jobs(app, SimpleNamespace(read_jobs=bad))
+
+
+def test_a_build_of_every_page_says_so_and_a_build_of_some_does_not(monkeypatch):
+    """Only a build that reads every page makes a page loading a dataset recompute it (wingaero.reproduce.load)."""
+    from types import SimpleNamespace
+    from wingaero.reproduce import BUILD, EVERY_PAGE
+    cores = _cores()
+    monkeypatch.setenv(BUILD, "before")  # restored, whatever happens below
+    monkeypatch.setenv(EVERY_PAGE, "1")
+    cores._name_build(None, None)
+    assert os.environ[BUILD] != "before" and EVERY_PAGE not in os.environ
+    assert os.environ[BUILD]
+    env = SimpleNamespace(found_docs={"a", "b", "c"})
+    cores._every_page(None, env, ["a"])
+    assert EVERY_PAGE not in os.environ
+    cores._every_page(None, env, ["c", "b", "a"])
+    assert os.environ[EVERY_PAGE] == "1"
+    cores._finished(None, None)
+    assert BUILD not in os.environ and EVERY_PAGE not in os.environ

@@ -30,6 +30,10 @@ READ_AS_COMMITTED = {
 #: the environment variable that names a running book build (set by the build's ``cores`` extension): its pages, read in
 #: parallel, compute each dataset once, whichever asks first, while the others wait for it and read its file
 BUILD = "WINGAERO_BUILD"
+#: the environment variable that is ``1`` when the running book build reads every page (the package, the datasets or
+#: the lock changed, or a new build folder): a page then loads every dataset as this build computes it, never a file
+#: another page has yet to recompute; a build of some pages reads the files
+EVERY_PAGE = "WINGAERO_BUILD_EVERY_PAGE"
 
 
 def fast_mode():
@@ -98,7 +102,7 @@ def generate(name, fast=None, engine=None, directory=None):
         raise ValueError(f"dataset: must be one of {', '.join(STUDIES)} (got {name!r})")
     fast = fast_mode() if fast is None else fast
     folder = directory_of(directory, fast)
-    with _once_a_build(name, folder) as done:
+    with _once_a_build(name, folder, fast) as done:
         if done is not None and done.exists():  # another page of this build computed it
             return datasets.read(name, folder)
         start = time.perf_counter()
@@ -111,25 +115,27 @@ def generate(name, fast=None, engine=None, directory=None):
 
 
 @contextlib.contextmanager
-def _once_a_build(name, folder):
-    """Inside a book build (:data:`BUILD`): the marker of dataset ``name`` of ``folder`` having been computed by this
-    build, a lock on it held meanwhile, so that a page asking for it while another computes it waits. Outside: None.
-    The markers live in a temporary folder of the build's own, never beside the datasets."""
+def _once_a_build(name, folder, fast):
+    """Inside a book build (:data:`BUILD`): the marker of dataset ``name`` of ``folder`` (its ``fast`` grid or not)
+    having been computed by this build, a lock on it held meanwhile, so that a page asking for it while another
+    computes it waits. Outside: None. The markers live in a temporary folder of the build's own, never beside the
+    datasets."""
     build = os.environ.get(BUILD)
     if not build:
         yield None
         return
     marks = Path(tempfile.gettempdir()) / f"wingaero-build-{build}"
     marks.mkdir(exist_ok=True)
-    stem = f"{hashlib.sha256(str(folder.resolve()).encode()).hexdigest()[:16]}-{name}"
+    stem = f"{hashlib.sha256(str(folder.resolve()).encode()).hexdigest()[:16]}-{'fast' if fast else 'full'}-{name}"
     with open(marks / f"{stem}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
         yield marks / f"{stem}.done"
 
 
 def load(name, directory=None):
-    """A dataset from the data directory, generated first if it is not there; inside a book build (:data:`BUILD`)
-    generated once by the build whatever the file holds, except those of :data:`READ_AS_COMMITTED`.
+    """A dataset from the data directory, generated first if it is not there; inside a book build that reads every
+    page (:data:`EVERY_PAGE`) generated once by the build whatever the file holds, except those of
+    :data:`READ_AS_COMMITTED`.
 
     Parameters
     ----------
@@ -144,9 +150,9 @@ def load(name, directory=None):
         The dataset.
     """
     directory = directory_of(directory)
-    # in a build every page shows the datasets as this build computed them, whichever page asks first: reading
-    # a file another page has yet to recompute would show its committed values (the slow ones are read as committed)
-    computed_here = os.environ.get(BUILD) and name not in READ_AS_COMMITTED
+    # a build of every page shows the datasets as it computes them, whichever page asks first: reading a file another
+    # page has yet to recompute would show its old values (the slow ones are read as committed)
+    computed_here = os.environ.get(EVERY_PAGE) == "1" and name not in READ_AS_COMMITTED
     if (directory / f"{name}.nc").exists() and not computed_here:
         return datasets.read(name, directory)
     return generate(name, directory=directory)
