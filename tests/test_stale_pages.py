@@ -143,9 +143,12 @@ def test_a_build_of_every_page_says_so_and_a_build_of_some_does_not(monkeypatch)
     assert os.environ[BUILD] != "before" and EVERY_PAGE not in os.environ
     assert os.environ[BUILD]
     env = SimpleNamespace(found_docs={"a", "b", "c"})
-    cores._every_page(None, env, ["a"])
+    book, chapter = (SimpleNamespace(config=SimpleNamespace(nb_execution_excludepatterns=p)) for p in ([], ["b.md"]))
+    cores._every_page(book, env, ["a"])
     assert EVERY_PAGE not in os.environ
-    cores._every_page(None, env, ["c", "b", "a"])
+    cores._every_page(chapter, env, ["c", "b", "a"])  # make chapter: every page read, one executed
+    assert EVERY_PAGE not in os.environ
+    cores._every_page(book, env, ["c", "b", "a"])
     assert os.environ[EVERY_PAGE] == "1"
     cores._finished(None, None)
     assert BUILD not in os.environ and EVERY_PAGE not in os.environ

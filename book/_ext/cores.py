@@ -53,7 +53,8 @@ def _name_build(app, config):
 
 
 def _every_page(app, env, docnames):
-    if set(docnames) >= set(env.found_docs):
+    # make chapter reads every page but executes one (the others excluded from execution)
+    if set(docnames) >= set(env.found_docs) and not app.config.nb_execution_excludepatterns:
         os.environ[EVERY_PAGE] = "1"
 
 
