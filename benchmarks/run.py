@@ -7,6 +7,46 @@ import os
 import platform
 import time
 
+#: the solver's stages a LAPACK call is counted under (:func:`stages`): the first of these on its call stack
+STAGES = ("modal_sweep", "k_sweep", "modal_root", "k_root", "hump", "flutter_near", "pk_flutter", "estimated_errors",
+          "divergence_pressure", "__init__")
+
+
+def stages():
+    """The time a point of ``points``' 37-angle ply sweep spends inside LAPACK (numpy's and SciPy's eig, eigh, solve,
+    inv, LU and null-space calls, their wrappers included), by the solver's stage (:data:`STAGES`, the first on the
+    call stack): what the point would still cost with no Python around them."""
+    import collections
+    import traceback
+    import scipy.linalg
+    eig = min(eig_reference() for _ in range(5))
+    whole, points = min(_sweep_point() for _ in range(3))
+    spent = collections.Counter()
+
+    def timed(module, name):
+        solver = getattr(module, name)
+
+        def call(*args, **kwargs):
+            t = time.perf_counter()
+            out = solver(*args, **kwargs)
+            t = time.perf_counter() - t
+            names = {frame.name for frame in traceback.extract_stack()}
+            spent[next((s for s in STAGES if s in names), "other")] += t
+            return out
+        setattr(module, name, call)
+    for name in ("eig", "eigh", "solve", "inv"):
+        timed(np.linalg, name)
+    for name in ("eig", "eigh", "lu_factor", "lu_solve", "null_space"):
+        timed(scipy.linalg, name)
+    _sweep_point()
+    inside = sum(spent.values()) / points
+    print(f"one complex 16 x 16 eig: {1e6 * eig:.0f} us; a point of the sweep: {1e3 * whole:.2f} ms = "
+          f"{whole / eig:.0f} eigen-solves, of them inside LAPACK {1e3 * inside:.2f} ms = {inside / eig:.0f} "
+          f"({100 * inside / whole:.0f} %)")
+    for stage, t in spent.most_common():
+        print(f"  {stage}: {1e3 * t / points:.2f} ms = {t / points / eig:.1f} eigen-solves")
+
+
 if __name__ == "__main__":  # one BLAS thread, as the command line runs (the issue's eig-ratio method)
     for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(_variable, "1")
@@ -218,4 +258,4 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["map"]:  # benchmarks/run.py map [ROW_STEP]
         two_ply_map(float(sys.argv[2]) if sys.argv[2:] else 1.0)
     else:
-        {"sweep": sweeps, "points": points, "solves": solves}.get(sys.argv[1] if sys.argv[1:] else "", main)()
+        {"sweep": sweeps, "points": points, "solves": solves, "stages": stages}.get(sys.argv[1] if sys.argv[1:] else "", main)()
