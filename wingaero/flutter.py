@@ -80,9 +80,9 @@ class FlutterSystem:
         return self._Kinv_M + (self.aero.k_weights(k) @ self._Kinv_A).reshape(k.shape + (n, n))
 
     def k_eigen(self, k):
-        r"""Eigenvalues :math:`\mu` (..., n) and vectors (..., n, n) of :math:`K^{-1} (M + A(k))`, read-only. At a single
-        k the last whole eigenproblem solved is kept: the flutter point's is asked for again, for its shape and the
-        p-k check, after its confirmation."""
+        r"""Eigenvalues :math:`\mu` (..., n) and vectors (..., n, n) of :math:`K^{-1} (M + A(k))`. At a single k the last
+        whole eigenproblem solved is kept, and returned read-only: the flutter point's is asked for again, for its
+        shape and the p-k check, after its confirmation."""
         k = np.asarray(k, float)
         if k.ndim:
             return np.linalg.eig(self.k_matrix(k))
