@@ -27,12 +27,12 @@ READ_AS_COMMITTED = {
 }
 
 
-#: the environment variable that names a running book build (set by the build's ``cores`` extension): its pages, read in
-#: parallel, compute each dataset once, whichever asks first, while the others wait for it and read its file
+#: the environment variable that names a running book build, set by the build's ``cores`` extension; its pages, read
+#: in parallel, compute each dataset once, whichever asks first, while the others wait for it and read its file
 BUILD = "WINGAERO_BUILD"
 #: the environment variable that is ``1`` when the running book build reads every page (the package, the datasets or
-#: the lock changed, or a new build folder): a page then loads every dataset as this build computes it, never a file
-#: another page has yet to recompute; a build of some pages reads the files
+#: the lock changed, or a new build folder); a page then loads every dataset as this build computes it, never a file
+#: another page has yet to recompute, and a build of some pages reads the files
 EVERY_PAGE = "WINGAERO_BUILD_EVERY_PAGE"
 
 
