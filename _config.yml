@@ -34,7 +34,7 @@ launch_buttons:
 sphinx:
   local_extensions:
     stale_pages: book/_ext        # re-reads (re-executes) a page when its source, wingaero/, data/ or the lock changed
-    cores: book/_ext              # reads (executes) the pages on every core: jupyter-book 1 passes Sphinx no -j
+    cores: book/_ext              # reads (executes) two pages at a time (read_jobs): jupyter-book 1 runs Sphinx on one
   extra_extensions:
     - sphinx-mathjax-offline
     - sphinx.ext.autodoc          # the API reference (book/20-api.md) from the package's docstrings

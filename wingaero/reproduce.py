@@ -27,12 +27,12 @@ READ_AS_COMMITTED = {
 }
 
 
-#: the environment variable that names a running book build, set by the build's ``cores`` extension; its pages, read
-#: in parallel, compute each dataset once, whichever asks first, while the others wait for it and read its file
+#: the environment variable that names a running book build, set by the build's ``cores`` extension; of its pages, read
+#: in parallel, the first that asks for a dataset computes it, and any other that asks meanwhile waits, then reads its file
 BUILD = "WINGAERO_BUILD"
-#: the environment variable that is ``1`` when the running book build reads every page (the package, the datasets or
-#: the lock changed, or a new build folder); a page then loads every dataset as this build computes it, never a file
-#: another page has yet to recompute, and a build of some pages reads the files
+#: the environment variable that is ``1`` when the running book build executes every page (the package, a dataset, the
+#: lock, ``WINGAERO_FAST`` or ``WINGAERO_DATA`` changed, or the build folder is new); each page then loads every dataset
+#: as this build computes it, never a file another page has yet to recompute. A build of some pages reads the files
 EVERY_PAGE = "WINGAERO_BUILD_EVERY_PAGE"
 
 
@@ -163,7 +163,7 @@ def load_committed(name, directory=None):
 
     At full resolution a dataset of :data:`READ_AS_COMMITTED` missing from the data directory
     is read from the checkout's committed ``data/`` before it is computed: the calibration
-    search and the thickness study, which the book reads rather than recomputes.
+    search, the thickness study and the certificate's audit, which the book reads rather than recomputes.
 
     Parameters
     ----------
