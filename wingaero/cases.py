@@ -42,10 +42,12 @@ _PAPER = {"ply_angle_sense": True, "store_offset_reading": False}
 _FLOW = {"density": False, "altitude": False, "speed_of_sound": False, "compressibility": False,
          "lift_curve_slope": False, "theodorsen": False, "aerodynamic_center": False, "swept_apparent_mass": False,
          "aerodynamics": False, "panels": False, "panel_tolerance": False}
-#: ``flow.panel_tolerance``: the panel mesh's estimated relative error asked of every reported number (three meshes,
-#: :data:`wingaero.lattice.PANEL_LEVELS`; the finest is reported, with a warning when its estimate exceeds it)
+#: the default ``flow.panel_tolerance``, the panel mesh's estimated relative error asked of every reported number
+#: (three meshes, :data:`wingaero.lattice.PANEL_LEVELS`; the finest is reported, with a warning when its estimate
+#: exceeds it)
 DEFAULT_PANEL_TOLERANCE = 1e-3
-#: ``flow.compressibility``: none (default), or the Prandtl-Glauert lift-curve slope at each point's own Mach number
+#: the values of ``flow.compressibility``, none (default) or the Prandtl-Glauert lift-curve slope at each point's
+#: own Mach number
 COMPRESSIBILITY = ("none", "prandtl-glauert")
 _SOLUTION = {"terms": False, "basis": False, "elements": False, "tolerance": False, "max_speed": False}
 

@@ -27,9 +27,9 @@ import xarray as xr
 from . import landmarks as lm
 from .landmarks import runs
 
-#: reproduced: the criterion holds and the claim is independent of the calibration; fitted: it holds, but the wing
-#: was chosen to make it hold; partly: the effect with another range or magnitude; not: the criterion fails;
-#: by construction: the model's structure makes it hold for any wing
+#: the verdicts a claim can get; "reproduced", the criterion holds and the claim is independent of the calibration;
+#: "fitted", it holds, but the wing was chosen to make it hold; "partly", the effect with another range or magnitude;
+#: "not", the criterion fails; "by construction", the model's structure makes it hold for any wing
 VERDICTS = ("reproduced", "fitted", "partly", "not", "by construction")
 #: ply-angle range [deg] of each figure: Figs. 2-5 concern the symmetry in phi and the
 #: divergence-free range, so -90..90; Figs. 6-9 and 11-12 speak of "0 deg as well as
@@ -40,7 +40,7 @@ PLY_RANGES = {"2": (-90, 90), "3": (-90, 90), "4": (-90, 90), "5": (-90, 90), "6
 DATASETS = ("fig02_divergence", "fig03_warping", "fig04_05_store_frequencies", "fig06_07_clean_flutter",
             "fig08_09_store_flutter", "fig10_hump", "fig11_12_store_flutter")
 SHEAR, KIRCHHOFF = "transverse shear (R = 81)", "Kirchhoff (R -> 0)"
-#: the tip store's mode-3 band [deg] the paper states (Figs. 8-9): lower and upper edge
+#: the tip store's mode-3 band [deg] the paper states (Figs. 8-9), lower and upper edge
 TIP_MODE3_BAND = (6.0, 20.0)
 #: how far [deg] each edge of the band computed may lie from :data:`TIP_MODE3_BAND` for the claim
 #: ``tip_store_mode3_band`` to be reproduced (its criterion)
@@ -386,7 +386,7 @@ def _frequency_jump(d):
             f"the second {gap:.2f}, medians' ratio {medians:.2f}"), verdict
 
 
-#: the wings whose node lines are compared (paper ply angle [deg], configuration): the ply angle turned, then the
+#: the wings whose node lines are compared (paper ply angle [deg], configuration); the ply angle turned, then the
 #: stores added
 NODE_WINGS = ((0.0, "clean"), (30.0, "clean"), (0.0, "wing and tip stores"))
 #: a node line counts as moved when it moves by more than this fraction of the chord (half a grid cell of a
@@ -632,7 +632,7 @@ def evaluate(datasets, figures=None):
 AERODYNAMICS_DATASET = "doublet_lattice"
 _KIRCHHOFF_ONLY = "it compares the Kirchhoff theory with the shear model; the dataset holds the shear model alone"
 _IN_VACUO = "it reads in-vacuo vibration, which no aerodynamic model enters"
-#: the claims the dataset :data:`AERODYNAMICS_DATASET` cannot decide, and why: it holds the shear model's flutter
+#: the claims the dataset :data:`AERODYNAMICS_DATASET` cannot decide, and why; it holds the shear model's flutter
 #: (speed, frequency, branch) and divergence of the paper wing swept back 0-45 deg, over phi = 0-90 deg
 NOT_FROM_AERODYNAMICS_DATASET = {
     "forward_sweep_narrows_divergence_free_range": "it compares forward-swept wings (Lambda = -15, -30 deg); the "

@@ -34,7 +34,7 @@ STEP = 2
 MAX_TERMS = 24
 #: the quantities :func:`certified_analysis` can compute
 QUANTITIES = ("frequencies", "divergence", "flutter")
-#: the error reported of a discretization accepted on its own: ESTIMATE_GUARD times the estimated change of the
+#: the error reported of a discretization accepted on its own, ESTIMATE_GUARD times the estimated change of the
 #: result to STEP more terms (:mod:`wingaero.enrichment`), which must be within the tolerance. The estimate is
 #: sharp, not a bound: the change to the exact solution is larger by the further terms' share (book,
 #: "Numerical checks", where its ratio to the true change is measured on the audit sets)
@@ -43,7 +43,7 @@ ESTIMATE_GUARD = 3.0
 #: without the rate (a second estimate, to 2 STEP more terms) to predict more: one step then almost always does (on
 #: the audit sets, for 99 % of such levels; benchmarks/README.md), and the rest take one more level, certified alike
 NEAR = 10.0
-#: the most steps of STEP terms one prediction skips (:func:`predicted_steps`): a poorly resolved level's rate is
+#: the most steps of STEP terms one prediction skips (:func:`predicted_steps`); a poorly resolved level's rate is
 #: pessimistic (the error falls faster than geometrically, and its estimates are rough), so a longer jump overshoots.
 #: Overshooting costs a little more per level, stopping short a whole level and its estimates: on samples of the
 #: audit sets a cap of 4 solved a quarter fewer levels and estimates than 2, and a larger cap none fewer

@@ -22,10 +22,10 @@ from scipy.interpolate import CubicSpline
 from .galerkin import state_matrix_of
 from .section import IDX
 
-#: the meshes ``analyze`` computes (chordwise, spanwise), each the first times 1, 1.5 and 2 in both directions: the
+#: the meshes ``analyze`` computes (chordwise, spanwise), each the first times 1, 1.5 and 2 in both directions; the
 #: finest one's numbers are reported, with the three meshes' error estimate :func:`mesh_error`
 PANEL_LEVELS = ((4, 12), (6, 18), (8, 24))
-#: the lowest order of convergence in the panels :func:`mesh_error` assumes (Eq. dlm-mesh-error): a guard below the
+#: the lowest order of convergence in the panels :func:`mesh_error` assumes (Eq. dlm-mesh-error), a guard below the
 #: orders the unswept paper wing and Goland's wing show (book, "How far is strip theory?"); the swept wing shows no
 #: consistent order, and there the larger of the two changes' predictions is the scale of their scatter
 MESH_ORDER = 1.0

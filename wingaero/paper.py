@@ -143,7 +143,7 @@ class PaperCase:
 
     @cached_property
     def omega_h(self):
-        """omega_h: plunge (first bending) frequency of the clean wing at phi = 0, shear-deformable [rad/s].
+        """The plunge (first bending) frequency omega_h of the clean wing at phi = 0, shear-deformable [rad/s].
 
         At phi = 0 the single ply has no bending-twist coupling and its centre of
         gravity lies on the elastic axis, so this mode is pure plunge. Certified to
@@ -154,7 +154,7 @@ class PaperCase:
 
     @property
     def max_speed(self):
-        """Search limit of flutter and divergence: lambda = V / (b omega_h) = LAMBDA_MAX [m/s]."""
+        """The search limit of flutter and divergence, lambda = V / (b omega_h) = LAMBDA_MAX [m/s]."""
         return LAMBDA_MAX * self.semichord * self.omega_h
 
     def analysis(self, wing, quantities, count=3, pk_check=False, start=None):

@@ -168,7 +168,7 @@ def root_derivative(system, speed, p, shape):
 
 #: the relative speed step between the two p-k tracks of :func:`pk_flutter`
 TRACK_STEP = 1e-4
-#: how far apart (relative) the roots of the two tracks may lie for them to have followed one branch: a step of
+#: how far apart (relative) the roots of the two tracks may lie for them to have followed one branch; a step of
 #: :data:`TRACK_STEP` moves a branch's root by about that much
 ONE_BRANCH = 1e-3
 #: how near the one track's root must land to the k-method's, :math:`|P - i\omega_k| / \omega_k`, and its shape to the

@@ -97,7 +97,7 @@ def crossing_root(system, c, grid=None):
     return replace(root, evaluations=root.evaluations + spent), True
 
 
-#: the relative tolerance of the root on the in-vacuo modes (:func:`modal_root`): it only starts the secant on the
+#: the relative tolerance of the root on the in-vacuo modes (:func:`modal_root`); it only starts the secant on the
 #: full discretization, which converges from within the truncation's effect on k whatever the start's last digits
 MODAL_RTOL = 1e-6
 
@@ -189,7 +189,7 @@ def _on_branch(system, ref, last=None, follow=True):
     return at
 
 
-#: the largest abs g at a root found by Brent's method on whole eigenproblems: where the shape-matched eigenvalue
+#: the largest abs g at a root found by Brent's method on whole eigenproblems; where the shape-matched eigenvalue
 #: switches between two branches, g jumps and Brent's method converges to the jump, with g of percent there
 JUMP_G = 1e-6
 

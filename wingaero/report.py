@@ -187,7 +187,7 @@ VERDICT_MEANING = {
 }
 
 
-#: the order the findings are listed in: what did not reproduce first
+#: the order the findings are listed in, what did not reproduce first
 LEAD = ("not", "partly", "fitted", "reproduced", "by construction")
 
 
