@@ -152,3 +152,25 @@ def test_a_build_of_every_page_says_so_and_a_build_of_some_does_not(monkeypatch)
     assert os.environ[EVERY_PAGE] == "1"
     cores._finished(None, None)
     assert BUILD not in os.environ and EVERY_PAGE not in os.environ
+
+
+def test_an_interrupted_build_leaves_no_marker_folder(tmp_path):
+    """Ctrl-C ends a build without build-finished; the markers' folder still goes when the process exits."""
+    script = f"""
+import importlib.util, os, pathlib, sys, tempfile
+spec = importlib.util.spec_from_file_location("cores", {str(ROOT / "book" / "_ext" / "cores.py")!r})
+cores = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(cores)
+from wingaero.reproduce import BUILD
+cores._name_build(None, None)
+marks = pathlib.Path(tempfile.gettempdir()) / ("wingaero-build-" + os.environ[BUILD])
+marks.mkdir()
+(marks / "x.done").touch()
+print(marks, flush=True)
+raise KeyboardInterrupt
+"""
+    env = dict(os.environ, TMPDIR=str(tmp_path), PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env)
+    assert run.returncode != 0 and "KeyboardInterrupt" in run.stderr
+    marks = Path(run.stdout.strip())
+    assert marks.parent == tmp_path and not marks.exists()

@@ -17,6 +17,7 @@ first page that asks, the others waiting for it and reading its file (:func:`win
 of every page says so (:data:`wingaero.reproduce.EVERY_PAGE`), so that a page only loading a dataset shows it as this
 build computes it, not a file another page has yet to recompute.
 """
+import atexit
 import os
 from pathlib import Path
 import shutil
@@ -48,8 +49,9 @@ def _declare_safe(app, config):
 
 
 def _name_build(app, config):
-    os.environ[BUILD] = uuid.uuid4().hex
+    build = os.environ[BUILD] = uuid.uuid4().hex
     os.environ.pop(EVERY_PAGE, None)
+    atexit.register(_remove_marks, build)  # an interrupted build (Ctrl-C) emits no build-finished
 
 
 def _every_page(app, env, docnames):
@@ -62,7 +64,11 @@ def _finished(app, exception):
     os.environ.pop(EVERY_PAGE, None)
     build = os.environ.pop(BUILD, None)
     if build:
-        shutil.rmtree(Path(tempfile.gettempdir()) / f"wingaero-build-{build}", ignore_errors=True)
+        _remove_marks(build)
+
+
+def _remove_marks(build):
+    shutil.rmtree(Path(tempfile.gettempdir()) / f"wingaero-build-{build}", ignore_errors=True)
 
 
 def setup(app):
