@@ -27,9 +27,10 @@ import xarray as xr
 from . import landmarks as lm
 from .landmarks import runs
 
-#: the verdicts a claim can get; "reproduced", the criterion holds and the claim is independent of the calibration;
-#: "fitted", it holds, but the wing was chosen to make it hold; "partly", the effect with another range or magnitude;
-#: "not", the criterion fails; "by construction", the model's structure makes it hold for any wing
+#: the verdicts a claim can get, which mean
+#: reproduced: the criterion holds and the claim is independent of the calibration; fitted: it holds, but the wing
+#: was chosen to make it hold; partly: the effect with another range or magnitude; not: the criterion fails;
+#: by construction: the model's structure makes it hold for any wing
 VERDICTS = ("reproduced", "fitted", "partly", "not", "by construction")
 #: ply-angle range [deg] of each figure: Figs. 2-5 concern the symmetry in phi and the
 #: divergence-free range, so -90..90; Figs. 6-9 and 11-12 speak of "0 deg as well as
@@ -632,7 +633,7 @@ def evaluate(datasets, figures=None):
 AERODYNAMICS_DATASET = "doublet_lattice"
 _KIRCHHOFF_ONLY = "it compares the Kirchhoff theory with the shear model; the dataset holds the shear model alone"
 _IN_VACUO = "it reads in-vacuo vibration, which no aerodynamic model enters"
-#: the claims the dataset :data:`AERODYNAMICS_DATASET` cannot decide, and why; it holds the shear model's flutter
+#: the claims the dataset :data:`AERODYNAMICS_DATASET` cannot decide, and why. It holds the shear model's flutter
 #: (speed, frequency, branch) and divergence of the paper wing swept back 0-45 deg, over phi = 0-90 deg
 NOT_FROM_AERODYNAMICS_DATASET = {
     "forward_sweep_narrows_divergence_free_range": "it compares forward-swept wings (Lambda = -15, -30 deg); the "

@@ -121,8 +121,8 @@ def eigenvalue_change(L, B, X, Y, F):
     return -np.einsum("pm,pm->p", s, z) / np.einsum("np,nm,mp->p", Y.conj(), B, X)
 
 
-#: the solver's own relative precision, below which no estimate goes [-]; the eigen-solves' round-off, and for
-#: the flutter point the tolerance on k of the neutral point's root finding (Brent's method, rtol 1e-10)
+#: the solver's own relative precision, below which no estimate goes [-], set by the eigen-solves' round-off and,
+#: for the flutter point, by the tolerance on k of the neutral point's root finding (Brent's method, rtol 1e-10)
 PRECISION = {"natural_frequencies": 1e-12, "divergence_speed": 1e-12, "divergence_dynamic_pressure": 1e-12,
              "flutter_speed": 1e-10, "flutter_frequency": 1e-10, "flutter_reduced_frequency": 1e-10,
              "flutter_mode": 0.0}
