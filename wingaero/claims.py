@@ -250,24 +250,36 @@ def _stores_divergence(d):
             f"{errors[1]:.1e})", "by construction" if change + sum(errors) < 1e-8 else "not")
 
 
+def resolution(ds):
+    """The least difference, relative, between two numbers of the dataset ``ds`` that it can decide [-]: each is
+    certified to the dataset's ``discretization_tolerance``, so two whose exact values agree may differ by twice that
+    (neighbouring wings are computed on different discretizations)."""
+    return 2 * float(ds.attrs["discretization_tolerance"])
+
+
 def _warping(d):
-    w = ply(d, "fig03_warping", "3").angular_frequency
+    ds = ply(d, "fig03_warping", "3")
+    w, least = ds.angular_frequency, resolution(ds)
     gain = float((w.sel(warping="restrained") / w.sel(warping="free")).min())
-    return f"smallest restrained / free frequency ratio {gain:.5f}", "by construction" if gain >= 1 - 1e-9 else "not"
+    return (f"smallest restrained / free frequency ratio {gain:.5f} (decidable to {least:.0e})",
+            "by construction" if gain >= 1 - least else "not")
 
 
 def _stores_lower(d):
-    w = ply(d, "fig04_05_store_frequencies", "4").angular_frequency
+    ds = ply(d, "fig04_05_store_frequencies", "4")
+    w, least = ds.angular_frequency, resolution(ds)
     stores = [c for c in w.configuration.values if c != "clean"]
     ratio = float((w.sel(configuration=stores) / w.sel(configuration="clean")).max())
-    return f"largest loaded / clean frequency ratio {ratio:.4f}", "by construction" if ratio <= 1 + 1e-9 else "not"
+    return (f"largest loaded / clean frequency ratio {ratio:.4f} (decidable to {least:.0e})",
+            "by construction" if ratio <= 1 + least else "not")
 
 
 def _symmetry(d):
-    w = ply(d, "fig04_05_store_frequencies", "4").angular_frequency.sel(sweep=0.0)
+    ds = ply(d, "fig04_05_store_frequencies", "4")
+    w, least = ds.angular_frequency.sel(sweep=0.0), resolution(ds)
     clean, loaded = asymmetry(w.sel(configuration="clean")), asymmetry(w.sel(configuration="wing and tip stores"))
-    verdict = "reproduced" if clean < 1e-8 and loaded > 1e-3 else "not"
-    return f"asymmetry clean {clean:.1e}, wing and tip stores {loaded:.1e}", verdict
+    verdict = "reproduced" if clean <= least and loaded > 1e-3 else "not"
+    return f"asymmetry clean {clean:.1e} (decidable to {least:.0e}), wing and tip stores {loaded:.1e}", verdict
 
 
 def _max_near_30(d):
@@ -477,14 +489,17 @@ CLAIMS = (
           _stores_divergence),
     Claim("warping_restraint_raises_frequencies", "Warping restraint raises the eigenfrequencies", "3",
           "restraint is an added root constraint, so by Rayleigh's principle no frequency can fall; confirmed when "
-          "no restrained frequency is below the free one (to 1e-9)", _warping),
+          "no restrained frequency is below the free one by more than the two frequencies' certified errors (twice "
+          "the dataset's tolerance)", _warping),
     Claim("stores_lower_frequencies", "Stores lower the vibration frequencies", "4, 5",
           "stores add mass and no stiffness, so by Rayleigh's principle no frequency can rise; confirmed when no "
-          "loaded frequency exceeds the clean one (to 1e-9)", _stores_lower),
+          "loaded frequency exceeds the clean one by more than the two frequencies' certified errors (twice the "
+          "dataset's tolerance)", _stores_lower),
     Claim("offset_stores_break_ply_symmetry",
           "Offset stores destroy the symmetry of the vibration behaviour with respect to the ply angle", "4",
-          "largest |omega(phi) - omega(-phi)| over the largest omega, straight wing: below 1e-8 clean and above "
-          "1e-3 with wing and tip stores (reproduced); otherwise not", _symmetry),
+          "largest |omega(phi) - omega(-phi)| over the largest omega, straight wing: clean, within the two "
+          "frequencies' certified errors (twice the dataset's tolerance; a smaller difference cannot be told from zero), "
+          "and above 1e-3 with wing and tip stores (reproduced); otherwise not", _symmetry),
     Claim("stores_and_ply_angle_shift_node_lines", "The node lines of the higher modes shift with the ply angle and "
           "with the added mass of the stores", "4",
           "node lines of in-vacuo modes 2 and 3 (zero lines of the deflection over the planform): both move by more "
