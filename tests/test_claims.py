@@ -70,16 +70,20 @@ def test_symmetry_is_decided_to_the_frequencies_certified_errors(data):
     """The clean wing's frequencies at +-phi lie on different discretizations: their difference is decided to twice
     the dataset's tolerance, the loaded wing's asymmetry must stand far above it."""
     freq = data["fig04_05_store_frequencies"]
-    assert claims.resolution(freq) == 2 * freq.attrs["discretization_tolerance"]
+    tolerance, largest = freq.attrs["discretization_tolerance"], freq.attrs["discretization_error_max"]
+    assert claims.resolution(freq) == 2 * max(tolerance, largest)
+    loose = freq.copy()
+    loose.attrs["discretization_error_max"] = 10 * freq.attrs["discretization_tolerance"]  # not converged
+    assert claims.resolution(loose) == 20 * freq.attrs["discretization_tolerance"]
     assert decide("offset_stores_break_ply_symmetry", data) == "reproduced"
-    tilted = freq.copy(deep=True)  # the clean straight wing 4 tolerances stiffer at positive ply angles
+    tilted = freq.copy(deep=True)  # the clean straight wing stiffer at positive ply angles by twice the resolution
     w = tilted["angular_frequency"]
-    w.loc[dict(configuration="clean", sweep=0.0)] *= xr.where(w.ply_angle > 0, 1 + 4 * freq.attrs["discretization_tolerance"], 1.0)
+    w.loc[dict(configuration="clean", sweep=0.0)] *= xr.where(w.ply_angle > 0, 1 + 2 * claims.resolution(freq), 1.0)
     assert decide("offset_stores_break_ply_symmetry", with_(data, "fig04_05_store_frequencies", tilted)) == "not"
     mirrored = freq.copy(deep=True)  # the loaded wing made symmetric
     w = mirrored["angular_frequency"]
     loaded = w.sel(configuration="wing and tip stores")
-    w.loc[dict(configuration="wing and tip stores")] = (loaded + loaded.sel(ply_angle=-loaded.ply_angle.values).values) / 2
+    w.loc[dict(configuration="wing and tip stores")] = (loaded + loaded.sel(ply_angle=-loaded.ply_angle).values) / 2
     assert decide("offset_stores_break_ply_symmetry", with_(data, "fig04_05_store_frequencies", mirrored)) == "not"
 
 

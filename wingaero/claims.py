@@ -144,10 +144,12 @@ def onset(delta):
     return float(delta.speed_parameter[up[0] + 1]) if up.size else np.inf
 
 
-def asymmetry(freq):
-    """Largest |omega(phi) - omega(-phi)| over the largest omega, over the other dimensions left."""
+def asymmetry(freq, each=False):
+    """Largest |omega(phi) - omega(-phi)| over the largest omega, over the other dimensions left; over omega(phi)
+    itself, frequency by frequency, when ``each``."""
     mirrored = freq.sel(ply_angle=-freq.ply_angle.values).values
-    return float(np.abs(freq.values - mirrored).max() / freq.max())
+    scale = freq.values if each else float(freq.max())
+    return float((np.abs(freq.values - mirrored) / scale).max())
 
 
 def _share(hits, total):
@@ -251,17 +253,23 @@ def _stores_divergence(d):
 
 
 def resolution(ds):
-    """The least difference, relative, between two numbers of the dataset ``ds`` that it can decide [-]: each is
-    certified to the dataset's ``discretization_tolerance``, so two whose exact values agree may differ by twice that
-    (neighbouring wings are computed on different discretizations)."""
-    return 2 * float(ds.attrs["discretization_tolerance"])
+    """The least difference, relative, between two numbers of the dataset ``ds`` that it can decide [-]: each
+    number's estimated error is within the dataset's ``discretization_tolerance`` (or its largest estimated error,
+    ``discretization_error_max``, where that is larger), so two whose exact values agree can differ by about twice
+    that (neighbouring wings are computed on different discretizations)."""
+    return 2 * max(float(ds.attrs["discretization_tolerance"]), float(ds.attrs["discretization_error_max"]))
+
+
+def _ratio(x):
+    """A ratio near 1 as its difference from 1, which five digits would hide."""
+    return f"1 {'-' if x < 1 else '+'} {abs(x - 1):.1e}" if abs(x - 1) < 1e-4 else f"{x:.5f}"
 
 
 def _warping(d):
     ds = ply(d, "fig03_warping", "3")
     w, least = ds.angular_frequency, resolution(ds)
     gain = float((w.sel(warping="restrained") / w.sel(warping="free")).min())
-    return (f"smallest restrained / free frequency ratio {gain:.5f} (decidable to {least:.0e})",
+    return (f"smallest restrained / free frequency ratio {_ratio(gain)} (decidable to {least:.0e})",
             "by construction" if gain >= 1 - least else "not")
 
 
@@ -270,16 +278,18 @@ def _stores_lower(d):
     w, least = ds.angular_frequency, resolution(ds)
     stores = [c for c in w.configuration.values if c != "clean"]
     ratio = float((w.sel(configuration=stores) / w.sel(configuration="clean")).max())
-    return (f"largest loaded / clean frequency ratio {ratio:.4f} (decidable to {least:.0e})",
+    return (f"largest loaded / clean frequency ratio {_ratio(ratio)} (decidable to {least:.0e})",
             "by construction" if ratio <= 1 + least else "not")
 
 
 def _symmetry(d):
     ds = ply(d, "fig04_05_store_frequencies", "4")
     w, least = ds.angular_frequency.sel(sweep=0.0), resolution(ds)
-    clean, loaded = asymmetry(w.sel(configuration="clean")), asymmetry(w.sel(configuration="wing and tip stores"))
+    clean = asymmetry(w.sel(configuration="clean"), each=True)
+    loaded = asymmetry(w.sel(configuration="wing and tip stores"))
     verdict = "reproduced" if clean <= least and loaded > 1e-3 else "not"
-    return f"asymmetry clean {clean:.1e} (decidable to {least:.0e}), wing and tip stores {loaded:.1e}", verdict
+    return (f"asymmetry clean {clean:.1e} of each frequency (decidable to {least:.0e}), wing and tip stores "
+            f"{loaded:.1e} of the largest", verdict)
 
 
 def _max_near_30(d):
@@ -489,17 +499,18 @@ CLAIMS = (
           _stores_divergence),
     Claim("warping_restraint_raises_frequencies", "Warping restraint raises the eigenfrequencies", "3",
           "restraint is an added root constraint, so by Rayleigh's principle no frequency can fall; confirmed when "
-          "no restrained frequency is below the free one by more than the two frequencies' certified errors (twice "
+          "no restrained frequency is below the free one by more than the two frequencies' estimated errors (twice "
           "the dataset's tolerance)", _warping),
     Claim("stores_lower_frequencies", "Stores lower the vibration frequencies", "4, 5",
           "stores add mass and no stiffness, so by Rayleigh's principle no frequency can rise; confirmed when no "
-          "loaded frequency exceeds the clean one by more than the two frequencies' certified errors (twice the "
+          "loaded frequency exceeds the clean one by more than the two frequencies' estimated errors (twice the "
           "dataset's tolerance)", _stores_lower),
     Claim("offset_stores_break_ply_symmetry",
           "Offset stores destroy the symmetry of the vibration behaviour with respect to the ply angle", "4",
-          "largest |omega(phi) - omega(-phi)| over the largest omega, straight wing: clean, within the two "
-          "frequencies' certified errors (twice the dataset's tolerance; a smaller difference cannot be told from zero), "
-          "and above 1e-3 with wing and tip stores (reproduced); otherwise not", _symmetry),
+          "straight wing: the clean wing's largest |omega(phi) - omega(-phi)| / omega(phi) within the two "
+          "frequencies' estimated errors (twice the dataset's tolerance; a smaller difference cannot be told from "
+          "zero), and with wing and tip stores the largest |omega(phi) - omega(-phi)| over the largest omega above "
+          "1e-3 (reproduced); otherwise not", _symmetry),
     Claim("stores_and_ply_angle_shift_node_lines", "The node lines of the higher modes shift with the ply angle and "
           "with the added mass of the stores", "4",
           "node lines of in-vacuo modes 2 and 3 (zero lines of the deflection over the planform): both move by more "
@@ -654,8 +665,9 @@ NOT_FROM_AERODYNAMICS_DATASET = {
     "forward_sweep_narrows_divergence_free_range": "it compares forward-swept wings (Lambda = -15, -30 deg); the "
                                                    "dataset's wings are swept back",
     "kirchhoff_overestimates_divergence": _KIRCHHOFF_ONLY,
-    "stores_do_not_change_divergence": "its criterion recomputes one wing (phi = 20, Lambda = -30 deg) to 1e-8, "
-                                       "finer than the dataset's error estimates",
+    "stores_do_not_change_divergence": "its criterion recomputes one forward-swept wing (phi = 20, Lambda = -30 deg) "
+                                       "to 1e-9, to decide an agreement of 1e-8, finer than the dataset's error "
+                                       "estimates",
     "warping_restraint_raises_frequencies": _IN_VACUO,
     "stores_lower_frequencies": _IN_VACUO,
     "offset_stores_break_ply_symmetry": _IN_VACUO + ", and negative ply angles",
