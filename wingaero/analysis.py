@@ -23,7 +23,7 @@ def _float(x):
     return None if x is None else float(x)
 
 
-#: Mach number above which a reported point is warned about: the strip theory is incompressible
+#: Mach number above which a reported point is warned about, since the strip theory is incompressible
 MACH_WARNING = 0.5
 
 

@@ -21,13 +21,13 @@ Washington D.C., 1976 (Table 4 and Eqs. 23, 33a, 33b, 42, 50).
 """
 import numpy as np
 
-#: sea-level temperature [K], pressure [Pa] and the standard's constants: g0 [m s-2],
+#: sea-level temperature [K], pressure [Pa] and the standard's constants, g0 [m s-2],
 #: R = R* / M0 [J kg-1 K-1] (8.31432 / 0.0289644), gamma [-]
 T0, P0, G0, R, GAMMA = 288.15, 101325.0, 9.80665, 8.31432 / 0.0289644, 1.4
 #: (base geopotential altitude [m], temperature gradient [K/m]) of each layer, to the top at 84.852 km
 LAYERS = ((0.0, -0.0065), (11000.0, 0.0), (20000.0, 0.001), (32000.0, 0.0028),
           (47000.0, 0.0), (51000.0, -0.0028), (71000.0, -0.002))
-#: the altitudes [m] the functions accept: the standard's table starts at -5 km, its layers end at 84.852 km
+#: the altitudes [m] the functions accept; the standard's table starts at -5 km, its layers end at 84.852 km
 ALTITUDE_RANGE = (-5000.0, 84852.0)
 
 

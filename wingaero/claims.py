@@ -32,7 +32,7 @@ from .landmarks import runs
 #: was chosen to make it hold; partly: the effect with another range or magnitude; not: the criterion fails;
 #: by construction: the model's structure makes it hold for any wing
 VERDICTS = ("reproduced", "fitted", "partly", "not", "by construction")
-#: ply-angle range [deg] of each figure: Figs. 2-5 concern the symmetry in phi and the
+#: ply-angle range [deg] of each figure; Figs. 2-5 concern the symmetry in phi and the
 #: divergence-free range, so -90..90; Figs. 6-9 and 11-12 speak of "0 deg as well as
 #: 90 deg", so 0..90; Fig. 10 shows 5 and 6 deg, computed over 0..20.
 PLY_RANGES = {"2": (-90, 90), "3": (-90, 90), "4": (-90, 90), "5": (-90, 90), "6": (0, 90), "7": (0, 90),
@@ -234,7 +234,7 @@ def _kirchhoff_divergence(d):
     return number.replace("points", "(phi, Lambda) points where both diverge", 1), verdict
 
 
-#: the tolerance the two divergence pressures of ``stores_do_not_change_divergence`` are certified to [-]: a tenth
+#: the tolerance the two divergence pressures of ``stores_do_not_change_divergence`` are certified to [-], a tenth
 #: of the agreement its criterion asks, so that their discretization errors cannot decide it
 STORES_DIVERGENCE_TOLERANCE = 1e-9
 

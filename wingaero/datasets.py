@@ -243,7 +243,7 @@ def largest_change(new, reference):
 # leaves room for round-off and still catches a change of one element by 1e-4 (tests/test_datasets.py).
 #: the regression gate, the largest relative change of any element that still counts as the same value
 GATE = 1e-6
-#: attributes that say which commit computed a file and when: a new commit or date alone is not a new dataset
+#: attributes that say which commit computed a file and when; a new commit or date alone is not a new dataset
 PROVENANCE = ("source", "history")
 
 

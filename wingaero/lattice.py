@@ -29,7 +29,7 @@ PANEL_LEVELS = ((4, 12), (6, 18), (8, 24))
 #: orders the unswept paper wing and Goland's wing show (book, "How far is strip theory?"); the swept wing shows no
 #: consistent order, and there the larger of the two changes' predictions is the scale of their scatter
 MESH_ORDER = 1.0
-#: chordwise and spanwise panels of the half wing when the flow does not fix them: the finest level
+#: chordwise and spanwise panels of the half wing when the flow does not fix them, the finest level
 DEFAULT_PANELS = PANEL_LEVELS[-1]
 #: the reduced frequencies k = omega b / (V cos Lambda) the table covers, and its number of points (Eq. dlm-table)
 K_MAX, K_POINTS = 2.0, 17

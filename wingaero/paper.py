@@ -23,7 +23,7 @@ from .wing import Store, Wing
 #: the packaged case file of the paper wing, ``wingaero/examples/paper-wing.toml``
 CASE_FILE = resources.files("wingaero") / "examples" / "paper-wing.toml"  # package data
 
-#: Store combinations of Figs. 4-5, 8-12 (Table 1: mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
+#: Store combinations of Figs. 4-5, 8-12 (Table 1, mu_W = 0.3 at eta_W = 0.5, mu_T = 0.1, eps = -0.4).
 CONFIGURATIONS = ("clean", "wing store", "tip store", "wing and tip stores")
 #: flutter and divergence search limit of the paper-wing sweeps, as a speed parameter lambda = V / (b omega_h)
 LAMBDA_MAX = 150.0

@@ -14,7 +14,7 @@ import numpy as np
 from .materials import Ply, laminate_stiffness
 from .checks import require_choice, require_positive, require_range
 
-#: Local state: h, theta, f2, g2 and their derivatives d/dx2 (suffix 1, 2).
+#: The local state, h, theta, f2, g2 and their derivatives d/dx2 (suffix 1, 2).
 STATE = ("h", "h1", "h2", "theta", "theta1", "theta2", "f2", "f21", "g2", "g21")
 IDX = {name: i for i, name in enumerate(STATE)}
 

@@ -22,7 +22,7 @@ from .derivatives import flutter_derivatives
 from .engine import Engine
 from .schema import NONE_BELOW_LIMIT, collect, variable
 
-#: units of the numbers a case file holds, by their key's last component ("1": dimensionless)
+#: units of the numbers a case file holds, by their key's last component ("1" for dimensionless)
 UNITS = {"semispan": "m", "chord": "m", "sweep": "degree", "angle": "degree", "thickness": "m",
          "position": "1", "mass": "kg", "mass_ratio": "1", "cg_offset": "1", "radius_of_gyration": "m",
          "density": "kg m-3", "aerodynamic_center": "1", "lift_curve_slope": "rad-1",

@@ -248,10 +248,10 @@ def design_map(data, varies, engine=None, continuation=True):
     return ds
 
 
-#: grid points the local refinement starts from (in parallel): the best, and the best ones that are not
+#: grid points the local refinement starts from (in parallel), the best, and the best ones that are not
 #: its neighbours on the grid (another basin: the margin has several where branches trade places)
 STARTS = 2
-#: relative margin difference below which two designs count as the same optimum: the certification's
+#: relative margin difference below which two designs count as the same optimum, the certification's
 #: default tolerance, below which certified margins cannot tell designs apart
 TIE = DEFAULT_TOLERANCE
 

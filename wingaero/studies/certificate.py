@@ -33,7 +33,7 @@ CONDITIONS = [(0.0, "clean", True), (0.0, "clean", False), (0.0, "tip store", Tr
 COMPARED = ("natural_frequencies", "flutter_speed", "flutter_frequency", "flutter_reduced_frequency", "divergence_speed")
 
 
-#: the paper wing's and the plate's audit grids: ply angles every PLY_STEP degrees (FAST_PLY_STEP fast), the sweeps
+#: the paper wing's and the plate's audit grids, ply angles every PLY_STEP degrees (FAST_PLY_STEP fast), the sweeps
 PLY_STEP, FAST_PLY_STEP = 5.0, 45.0
 PAPER_SWEEPS, PLATE_SWEEPS = (0.0, 15.0, 30.0, 45.0), (-30.0, 0.0, 30.0)
 CONFIGURATIONS = ("clean", "tip store", "wing and tip stores")
@@ -131,7 +131,7 @@ def _label(spec, index):
     return f"{kind} {index}: {wing}, phi {phi:g} deg, sweep {sweep:g} deg, {configuration}, {theory}"
 
 
-#: the levels a refinement can solve and compare: START_TERMS to MAX_TERMS - STEP
+#: the levels a refinement can solve and compare, START_TERMS to MAX_TERMS - STEP
 LEVELS = np.arange(START_TERMS, MAX_TERMS, STEP)
 NOT_SOLVED = "NaN where the refinement of this wing did not solve this level (it stopped before), or the mode does not exist"
 

@@ -144,11 +144,11 @@ LAYUPS = {
     "[+-45/0]s": (45.0, -45.0, 0.0),
 }
 LIFT_SLOPES = ("2pi", "finite-span")
-#: measured onsets [m/s] (thesis Table 6a: flutter; Table 5: divergence), transcribed
+#: measured onsets [m/s] (thesis Table 6a for flutter, Table 5 for divergence), transcribed
 MEASURED = {"flutter_speed": {"[0_2/90]s": 25.9, "[+45_2/0]s": 27.7, "[+30_2/0]s": 27.1},
             "divergence_speed": {"[-30_2/0]s": 11.7, "[-45_2/0]s": 12.5},
             "no_flutter_up_to": {"[+-45/0]s": TUNNEL_TOP_SPEED}}
-#: the unknown inputs moved for the sensitivity table: name -> changes to HollowellPlate
+#: the unknown inputs moved for the sensitivity table, name -> changes to HollowellPlate
 _DEFAULT = HollowellPlate()
 PERTURBATIONS = {
     "plate density -5 %": {"density": 0.95 * _DEFAULT.density},

@@ -145,10 +145,10 @@ def doublet_lattice(fast=False, engine=None, case=None):
                     "wing under both at the density of the published 3-D results.")
 
 
-#: the panel audit's reference mesh: the finest level of :data:`wingaero.lattice.PANEL_LEVELS` refined by 1.5 in both
+#: the panel audit's reference mesh, the finest level of :data:`wingaero.lattice.PANEL_LEVELS` refined by 1.5 in both
 #: directions (a finer one passes a gigabyte and minutes per planform)
 REFERENCE_PANELS = (12, 36)
-#: the panel audit's wings: sweep angles [deg], store configurations and ply angles [deg]; the sweeps are the extremes
+#: the panel audit's wings, sweep angles [deg], store configurations and ply angles [deg]; the sweeps are the extremes
 #: of :data:`SWEEPS` (the pressure tables are per sweep, the costly part)
 AUDIT_SWEEPS, AUDIT_CONFIGURATIONS, AUDIT_PLY_ANGLES = (0.0, 45.0), ("clean", "tip store"), (30.0, 90.0)
 

@@ -46,7 +46,7 @@ def _check_apparent_mass(args):
             "error": r.error.largest(*FLUTTER_ERRORS), "terms": r.discretization.terms, "converged": r.converged}
 
 
-#: the store case of the convergence study: paper wing, phi = 20 deg, straight, both stores (mid-span store)
+#: the store case of the convergence study, the paper wing, phi = 20 deg, straight, both stores (mid-span store)
 STORE_CHECK = {"phi": 20.0, "sweep": 0.0, "configuration": "wing and tip stores"}
 
 

@@ -232,7 +232,7 @@ def tip_weight(fast=False, engine=None):
                     "solution over the weight's mass, and their convergence in the number of terms.")
 
 
-#: interior-store validation: a coupled beam (Goland's with K = 0.3 sqrt(EI GJ)) and the shear-deformable
+#: interior-store validation, a coupled beam (Goland's with K = 0.3 sqrt(EI GJ)) and the shear-deformable
 #: plate-beam (l = 3 m, c = 1 m, t = 3 cm, fibres at 30 deg), one store of 30 % of the wing mass
 INTERIOR_SECTIONS = ("beam, K = 0.3 sqrt(EI GJ)", "plate-beam, 30 deg, R = 81")
 
