@@ -145,8 +145,21 @@ def onset(delta):
 
 
 def asymmetry(freq, each=False):
-    """Largest |omega(phi) - omega(-phi)| over the largest omega, over the other dimensions left; over omega(phi)
-    itself, frequency by frequency, when ``each``."""
+    """The largest ``abs(omega(phi) - omega(-phi))`` over the largest omega, over the other dimensions left; over
+    ``omega(phi)`` itself, frequency by frequency, when ``each``.
+
+    Parameters
+    ----------
+    freq : xarray.DataArray
+        Frequencies [rad/s] over ``ply_angle`` (a grid symmetric about 0) and any other dimensions.
+    each : bool
+        Relative to each frequency instead of the largest.
+
+    Returns
+    -------
+    float
+        The asymmetry [-].
+    """
     mirrored = freq.sel(ply_angle=-freq.ply_angle.values).values
     scale = freq.values if each else float(freq.max())
     return float((np.abs(freq.values - mirrored) / scale).max())
@@ -256,7 +269,18 @@ def resolution(ds):
     """The least difference, relative, between two numbers of the dataset ``ds`` that it can decide [-]: each
     number's estimated error is within the dataset's ``discretization_tolerance`` (or its largest estimated error,
     ``discretization_error_max``, where that is larger), so two whose exact values agree can differ by about twice
-    that (neighbouring wings are computed on different discretizations)."""
+    that (neighbouring wings are computed on different discretizations).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A dataset with the attributes ``discretization_tolerance`` and ``discretization_error_max``.
+
+    Returns
+    -------
+    float
+        The least decidable relative difference [-].
+    """
     return 2 * max(float(ds.attrs["discretization_tolerance"]), float(ds.attrs["discretization_error_max"]))
 
 
